@@ -1,0 +1,321 @@
+"""The baselines the paper builds on (Sections 2, 3 and 5.2) plus a PID, one interface.
+
+All laws use ``e = y - y_d`` and a model of the plant as ``y^(n) = f(y, ydot) + b u`` with
+estimates ``f_hat = -f_a0 y - f_a1 ydot`` and ``b_hat`` taken from the scenario (eq. 1);
+``order`` is n (2 for the welding cooling rate, 1 for a velocity loop).
+
+* ``pid``          : PID on -e with conditional-integration anti-windup.
+* ``smc``          : eq. (6) / (20), switching term ``K sign(s)``.
+* ``smc-bl``       : eq. (10) / (20), ``K sat(s / phi)`` with phi from eq. (13) (accuracy) or
+  eq. (14) (balanced condition).
+* ``diagonal-flc`` : eq. (28), two inputs e and edot, the diagonal rule base of Section 3.1.
+* ``smflc``        : eqs. (29)-(30), one input s.
+* ``ilc``          : eqs. (47) and (48) over repeated trials of a scenario.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Literal
+
+from .config import require
+from .controller import Controller, register
+from .fuzzy import infer_table, membership_degrees
+
+
+class Differentiator:
+    """Backward difference with an optional first-order low-pass (time constant ``tau_s``)."""
+
+    def __init__(self, dt_s: float, tau_s: float = 0.0) -> None:
+        self.dt_s = dt_s
+        self.alpha = 1.0 if tau_s <= 0 else dt_s / (tau_s + dt_s)
+        self.reset()
+
+    def reset(self) -> None:
+        self.prev = math.nan
+        self.value = 0.0
+
+    def __call__(self, x: float) -> float:
+        if self.prev == self.prev:
+            self.value += self.alpha * ((x - self.prev) / self.dt_s - self.value)
+        self.prev = x
+        return self.value
+
+
+# -- PID --------------------------------------------------------------------------------------
+@dataclass
+class PIDParams:
+    """PID gains in plant-input units per output unit (``kp``), per unit·s (``ki``), per
+    unit/s (``kd``); ``u_bias`` is added to the output; ``derivative_filter_s`` filters D."""
+
+    kp: float = 0.05
+    ki: float = 0.1
+    kd: float = 0.0
+    u_bias: float = 0.0
+    derivative_filter_s: float = 0.0
+
+    def validate(self) -> None:
+        require(self.derivative_filter_s >= 0, "derivative_filter_s", "must be >= 0")
+
+
+@register
+class PID(Controller):
+    """``u = u_bias - (kp e + ki ∫e + kd edot)``; the integral is frozen while the output is
+    saturated in the direction the integral pushes (anti-windup)."""
+
+    name = "pid"
+    Params = PIDParams
+
+    def reset(self) -> None:
+        self._reset_common(self.p.u_bias)
+        self.integral = 0.0
+        self._d = Differentiator(self.dt_s, self.p.derivative_filter_s)
+
+    def _update(self, y, y_d, yd_rate, saturation):
+        p = self.p
+        e = y - y_d
+        edot = self._d(e)
+        # -ki*e pushes u up when e < 0: skip integrating while that push is into a rail.
+        push = -e
+        if not ((saturation > 0 and push > 0) or (saturation < 0 and push < 0)):
+            self.integral += e * self.dt_s
+        u = p.u_bias - (p.kp * e + p.ki * self.integral + p.kd * edot)
+        if u > self.u_max or u < self.u_min:
+            # Back off the integral so the unclipped output sits on the limit.
+            lim = self.u_max if u > self.u_max else self.u_min
+            if p.ki != 0:
+                self.integral += (u - lim) / p.ki
+            u = lim
+        return u
+
+
+# -- sliding-mode family ------------------------------------------------------------------------
+@dataclass
+class SMCParams:
+    """Parameters of the sliding-mode family (SMC, SMC-BL, diagonal FLC, SMFLC).
+
+    Attributes
+    ----------
+    order : {1, 2}
+        System order n; ``s = e`` (n = 1) or ``s = edot + lam e`` (n = 2), eq. (2)/(19).
+    lam : float
+        Sliding-surface bandwidth lambda, 1/s.
+    k_gain : float
+        Switching gain K (eq. 9), in units of y^(n) (output units / s^n).
+    g_gain : float
+        Gain G of eq. (6).
+    b_hat, f_a0, f_a1 : float
+        Model estimates ``b_hat`` and ``f_hat = -f_a0 y - f_a1 ydot``.
+    phi_rule : {"balanced", "accuracy"}
+        Boundary-layer width by eq. (14) ``phi = G K / lam`` or eq. (13) ``phi = eps lam^(n-1)``.
+    epsilon : float
+        Tracking accuracy for eq. (13), output units.
+    derivative_filter_s : float
+        Low-pass time constant on the measured derivatives.
+    n_subsets : int
+        Fuzzy subsets per input (diagonal FLC, SMFLC).
+    e_max, edot_max : float
+        Input ranges of the diagonal FLC (eq. 26) and s range of SMFLC (``e_max``-scaled).
+    """
+
+    order: Literal[1, 2] = 2
+    lam: float = 2.0
+    k_gain: float = 100.0
+    g_gain: float = 1.0
+    b_hat: float = 1.0
+    f_a0: float = 0.0
+    f_a1: float = 0.0
+    phi_rule: Literal["balanced", "accuracy"] = "balanced"
+    epsilon: float = 1.0
+    derivative_filter_s: float = 0.0
+    n_subsets: int = 7
+    e_max: float = 10.0
+    edot_max: float = 50.0
+
+    def validate(self) -> None:
+        require(self.lam > 0, "lam", f"must be > 0, got {self.lam}")
+        require(self.k_gain >= 0, "k_gain", "must be >= 0")
+        require(self.b_hat != 0, "b_hat", "must be non-zero")
+        require(self.epsilon > 0, "epsilon", "must be > 0")
+        require(self.n_subsets >= 2, "n_subsets", f"must be >= 2, got {self.n_subsets}")
+        require(self.e_max > 0, "e_max", "must be > 0")
+        require(self.edot_max > 0, "edot_max", "must be > 0")
+        require(self.derivative_filter_s >= 0, "derivative_filter_s", "must be >= 0")
+
+
+class _SlidingBase(Controller):
+    """Equivalent-control part shared by the family (eqs. 6, 20-23)."""
+
+    Params = SMCParams
+
+    def reset(self) -> None:
+        self._reset_common(0.0)
+        self._de = Differentiator(self.dt_s, self.p.derivative_filter_s)
+        self._dy = Differentiator(self.dt_s, self.p.derivative_filter_s)
+        self._dr = Differentiator(self.dt_s, self.p.derivative_filter_s)
+        p = self.p
+        self.phi = p.g_gain * p.k_gain / p.lam if p.phi_rule == "balanced" else (
+            p.epsilon * p.lam ** (p.order - 1))
+
+    def _update(self, y, y_d, yd_rate, saturation):
+        p = self.p
+        e = y - y_d
+        edot = self._de(e)
+        ydot = self._dy(y)
+        if p.order == 2:
+            s = edot + p.lam * e
+            u_hat = self._dr(yd_rate) - p.lam * edot  # x_d'' - lambda edot (eq. 20)
+        else:
+            s = e
+            u_hat = yd_rate
+        f_hat = -p.f_a0 * y - p.f_a1 * ydot
+        return (-f_hat + p.g_gain * (u_hat + self._switching(s, e, edot))) / p.b_hat
+
+    def _switching(self, s: float, e: float, edot: float) -> float:
+        raise NotImplementedError  # pragma: no cover
+
+
+@register
+class SMC(_SlidingBase):
+    """Sliding-mode control, eq. (6) / (20): switching term ``-K sign(s)``."""
+
+    name = "smc"
+
+    def _switching(self, s, e, edot):
+        return -self.p.k_gain * ((s > 0) - (s < 0))
+
+
+@register
+class SMCBoundaryLayer(_SlidingBase):
+    """SMC with boundary layer, eq. (10) / (20): ``-K sat(s / phi)``, phi by eq. (13)/(14)."""
+
+    name = "smc-bl"
+
+    def _switching(self, s, e, edot):
+        z = s / self.phi
+        return -self.p.k_gain * (1.0 if z > 1 else (-1.0 if z < -1 else z))
+
+
+@register
+class DiagonalFLC(_SlidingBase):
+    """Diagonal-type FLC, eq. (28): ``u_fuzz = -K_fuzz(e, edot, lam) sign(s)``.
+
+    Inputs e and edot are normalised by ``e_max`` / ``edot_max`` (eqs. 15, 26) and each
+    partitioned into ``n_subsets`` triangular subsets; the rule for the region (E_i, Ė_j)
+    outputs a value of magnitude growing with the region's distance from the diagonal
+    ``lam_N e + edot = 0`` (Section 3.1), saturating at K (eq. 27).  Product inference and
+    centre-of-gravity defuzzification (eq. 45).
+    """
+
+    name = "diagonal-flc"
+
+    def reset(self) -> None:
+        super().reset()
+        p = self.p
+        n = p.n_subsets
+        self._centres = tuple(-1.0 + 2.0 * i / (n - 1) for i in range(n))
+        lam_n = p.lam * p.e_max / p.edot_max  # eq. (32): normalised lambda
+        self._table = tuple(
+            tuple(-max(-1.0, min(1.0, (lam_n * ce + cd) / (1.0 + lam_n))) for cd in self._centres)
+            for ce in self._centres
+        )
+
+    def _switching(self, s, e, edot):
+        p = self.p
+        n = p.n_subsets
+        delta = 2.0 / (n - 1)
+        mu_e = membership_degrees(e / p.e_max, -1.0 - 0.5 * delta, delta, n)
+        mu_d = membership_degrees(edot / p.edot_max, -1.0 - 0.5 * delta, delta, n)
+        num = den = 0.0
+        for i, a in enumerate(mu_e):
+            if a:
+                row = self._table[i]
+                for j, b in enumerate(mu_d):
+                    if b:
+                        w = a * b
+                        num += w * row[j]
+                        den += w
+        return p.k_gain * num / den
+
+
+@register
+class SMFLC(_SlidingBase):
+    """Sliding-mode FLC, eqs. (29)-(30): one input s, ``u_fuzz = -K(|s|) sign(s)``.
+
+    ``s`` is normalised by the boundary-layer width ``phi`` and partitioned over [-1, 1]
+    into ``n_subsets`` subsets whose consequents are ``-K c_i`` (a fuzzy realisation of the
+    boundary layer, Section 3.8).
+    """
+
+    name = "smflc"
+
+    def reset(self) -> None:
+        super().reset()
+        n = self.p.n_subsets
+        self._centres = tuple(-1.0 + 2.0 * i / (n - 1) for i in range(n))
+        self._outputs = tuple(-c for c in self._centres)
+
+    def _switching(self, s, e, edot):
+        return self.p.k_gain * infer_table(s / self.phi, self._centres, self._outputs)
+
+
+# -- iterative learning control ---------------------------------------------------------------
+@dataclass
+class ILCParams:
+    """Learning gains of eq. (47) (``q1 = 0``) or eq. (48), and the number of trials."""
+
+    g1: float = 0.02
+    q1: float = 0.0
+    trials: int = 10
+    derivative_filter_s: float = 0.0
+
+    def validate(self) -> None:
+        require(self.trials >= 1, "trials", f"must be >= 1, got {self.trials}")
+
+
+@register
+class ILC(Controller):
+    """Iterative learning control, eqs. (47)/(48): ``u_{k+1}(t) = u_k(t) + g1 e'_k(t) + q1
+    e'_k'(t)`` with the paper's ILC error ``e' = y_d - y``.
+
+    Within a trial the input is the learned table (no feedback); :meth:`end_trial` applies
+    the learning law.  The runner repeats the scenario ``trials`` times.
+    """
+
+    name = "ilc"
+    Params = ILCParams
+
+    def reset(self) -> None:
+        self._reset_common(0.0)
+        self.trial = 0
+        self._table: list[float] = []
+        self._errors: list[float] = []
+        self._k = 0
+
+    @property
+    def trials(self) -> int:
+        return self.p.trials
+
+    def _update(self, y, y_d, yd_rate, saturation):
+        self._errors.append(y_d - y)
+        k = self._k
+        self._k += 1
+        return self._table[k] if k < len(self._table) else (self._table[-1] if self._table else 0.0)
+
+    def end_trial(self) -> None:
+        err = self._errors
+        n = len(err)
+        table = self._table + [self._table[-1] if self._table else 0.0] * (n - len(self._table))
+        p = self.p
+        d = Differentiator(self.dt_s, p.derivative_filter_s)
+        new = []
+        for k in range(n):
+            ed = d(err[k])
+            u = table[k] + p.g1 * err[k] + p.q1 * ed
+            new.append(min(max(u, self.u_min), self.u_max))
+        self._table = new
+        self._errors = []
+        self._k = 0
+        self.trial += 1
+        self.events += 1

@@ -1,0 +1,128 @@
+"""Typed configuration from TOML-like mappings, with one-line errors that name the field.
+
+Every parameter block of the package (a controller's parameters, a scenario's sections) is
+a dataclass; :func:`build` fills one from a mapping, rejecting unknown keys, wrong types and
+non-finite numbers.  Range checks live in each dataclass's ``validate()`` so they are
+written once, next to the parameter they guard.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import types
+import typing
+from typing import Any, Mapping, TypeVar
+
+T = TypeVar("T")
+
+
+class ConfigError(ValueError):
+    """Bad input: the message names the field and what is allowed (exit status 2)."""
+
+
+def _type_name(tp: Any) -> str:
+    if isinstance(tp, type):
+        return {"float": "a number", "int": "an integer", "str": "a string",
+                "bool": "true/false"}.get(tp.__name__, tp.__name__)
+    return str(tp).replace("typing.", "")
+
+
+def _convert(value: Any, tp: Any, where: str) -> Any:
+    origin = typing.get_origin(tp)
+    args = typing.get_args(tp)
+    if origin is typing.Literal:
+        if value not in args:
+            allowed = ", ".join(repr(a) for a in args)
+            raise ConfigError(f"{where}: {value!r} is not allowed (allowed: {allowed})")
+        return value
+    if origin in (typing.Union, types.UnionType):
+        if value is None and type(None) in args:
+            return None
+        errors = []
+        for arg in args:
+            if arg is type(None):
+                continue
+            try:
+                return _convert(value, arg, where)
+            except ConfigError as exc:
+                errors.append(str(exc))
+        raise ConfigError(errors[0] if errors else f"{where}: bad value {value!r}")
+    if origin in (list, tuple):
+        if not isinstance(value, (list, tuple)):
+            raise ConfigError(f"{where}: expected a list, got {value!r}")
+        item_tp = args[0] if args else Any
+        return [_convert(v, item_tp, f"{where}[{i}]") for i, v in enumerate(value)]
+    if dataclasses.is_dataclass(tp):
+        if isinstance(value, tp):
+            return value
+        if not isinstance(value, Mapping):
+            raise ConfigError(f"{where}: expected a table, got {value!r}")
+        return build(tp, value, where)
+    if tp is float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ConfigError(f"{where}: expected a number, got {value!r}")
+        value = float(value)
+        if not math.isfinite(value):
+            raise ConfigError(f"{where}: must be finite, got {value}")
+        return value
+    if tp is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            if isinstance(value, float) and value.is_integer():
+                return int(value)
+            raise ConfigError(f"{where}: expected an integer, got {value!r}")
+        return value
+    if tp is bool:
+        if not isinstance(value, bool):
+            raise ConfigError(f"{where}: expected true or false, got {value!r}")
+        return value
+    if tp is str:
+        if not isinstance(value, str):
+            raise ConfigError(f"{where}: expected a string, got {value!r}")
+        return value
+    if tp is Any or tp is dict:
+        return value
+    raise ConfigError(f"{where}: unsupported type {_type_name(tp)}")
+
+
+def build(cls: type[T], mapping: Mapping[str, Any] | None, where: str = "") -> T:
+    """Fill dataclass ``cls`` from ``mapping`` (missing keys keep their defaults).
+
+    Raises
+    ------
+    ConfigError
+        On an unknown key, a wrong type, a non-finite number or a failed ``validate()``.
+    """
+    mapping = dict(mapping or {})
+    hints = typing.get_type_hints(cls)
+    fields = {f.name: f for f in dataclasses.fields(cls) if f.init}
+    prefix = f"{where}." if where else ""
+    unknown = sorted(set(mapping) - set(fields))
+    if unknown:
+        allowed = ", ".join(sorted(fields))
+        raise ConfigError(f"unknown key {prefix}{unknown[0]} (allowed: {allowed})")
+    kwargs = {k: _convert(v, hints[k], f"{prefix}{k}") for k, v in mapping.items()}
+    obj = cls(**kwargs)
+    validate = getattr(obj, "validate", None)
+    if validate is not None:
+        try:
+            validate()
+        except ConfigError as exc:
+            msg = str(exc)
+            raise ConfigError(f"{prefix}{msg}" if prefix and not msg.startswith(prefix) else msg)
+    return obj
+
+
+def require(cond: bool, field: str, message: str) -> None:
+    """Raise :class:`ConfigError` naming ``field`` unless ``cond`` holds."""
+    if not cond:
+        raise ConfigError(f"{field} {message}")
+
+
+def to_dict(obj: Any) -> Any:
+    """A dataclass tree as plain data (for the recording's parameter document and JSON)."""
+    if dataclasses.is_dataclass(obj):
+        return {f.name: to_dict(getattr(obj, f.name)) for f in dataclasses.fields(obj)}
+    if isinstance(obj, (list, tuple)):
+        return [to_dict(v) for v in obj]
+    return obj

@@ -1,0 +1,128 @@
+"""The one interface every controller implements, and the registry of controllers by name.
+
+A controller is called once per plant sample::
+
+    u = ctrl.update(y, y_d, yd_rate, saturation)
+
+with the measured output ``y``, the set-point ``y_d`` and its rate ``yd_rate`` (units/s), and
+``saturation`` = +1 / -1 / 0 when the actuator was at its upper / lower limit / free on the
+previous sample (for anti-windup).  The error convention is ``e = y - y_d`` everywhere.
+
+Every controller exposes the same inspection attributes so the runner and the recording
+treat them alike: ``mode`` (+1 increase, -1 decrease, 0 for laws without one), ``delta``,
+``universe_lo``/``universe_hi`` (NaN where not applicable), ``events`` and ``crossings``.
+
+A non-finite measurement never reaches the plant: :meth:`Controller.update` holds the last
+output, counts the sample in ``held_nonfinite`` and the runner reports it.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Callable
+
+from .config import ConfigError, build
+
+NAN = float("nan")
+
+
+class Controller:
+    """Base class: shared bookkeeping, the non-finite guard and inspection attributes.
+
+    Subclasses implement :meth:`_update` and :meth:`reset`.
+    """
+
+    #: registry name, e.g. ``"rcsmflc"``
+    name: str = ""
+    #: parameter dataclass of the controller
+    Params: type = object
+
+    def __init__(self, params: Any, dt_s: float, u_min: float, u_max: float) -> None:
+        if not (dt_s > 0 and math.isfinite(dt_s)):
+            raise ConfigError(f"sample period must be > 0, got {dt_s}")
+        if not u_min < u_max:
+            raise ConfigError(f"u_min must be < u_max, got {u_min} >= {u_max}")
+        self.p = params
+        self.dt_s = float(dt_s)
+        self.u_min = float(u_min)
+        self.u_max = float(u_max)
+        self.reset()
+
+    # -- inspection state shared by all controllers ---------------------------------------
+    def _reset_common(self, u0: float = 0.0) -> None:
+        self.u = min(max(float(u0), self.u_min), self.u_max)
+        self.mode = 0
+        self.delta = NAN
+        self.universe_lo = NAN
+        self.universe_hi = NAN
+        self.events = 0
+        self.crossings = 0
+        self.held_nonfinite = 0
+
+    def reset(self) -> None:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def update(self, y: float, y_d: float, yd_rate: float = 0.0, saturation: int = 0) -> float:
+        """One control update; returns the plant input, finite and within the limits."""
+        if not (math.isfinite(y) and math.isfinite(y_d) and math.isfinite(yd_rate)):
+            # Hold: a NaN/inf measurement must not reach the actuator nor the law's memory.
+            self.held_nonfinite += 1
+            return self.u
+        u = self._update(y, y_d, yd_rate, saturation)
+        if u != u or u in (math.inf, -math.inf):
+            raise FloatingPointError(f"controller {self.name} produced a non-finite output")
+        self.u = u = self.u_max if u > self.u_max else (self.u_min if u < self.u_min else u)
+        return u
+
+    def _update(self, y: float, y_d: float, yd_rate: float, saturation: int) -> float:
+        raise NotImplementedError  # pragma: no cover
+
+    def end_trial(self) -> None:
+        """Called by the runner between repeated trials (iterative learning); no-op here."""
+
+
+# -- registry -------------------------------------------------------------------------------
+_REGISTRY: dict[str, type[Controller]] = {}
+
+
+def register(cls: type[Controller]) -> type[Controller]:
+    """Class decorator adding a controller to the registry under ``cls.name``."""
+    _REGISTRY[cls.name] = cls
+    return cls
+
+
+def names() -> list[str]:
+    """Registered controller names."""
+    _load_all()
+    return sorted(_REGISTRY)
+
+
+def get(name: str) -> type[Controller]:
+    """The controller class registered as ``name`` (ConfigError if unknown)."""
+    _load_all()
+    try:
+        return _REGISTRY[name]
+    except KeyError:
+        raise ConfigError(
+            f"controller.name: unknown controller {name!r} (allowed: {', '.join(sorted(_REGISTRY))})"
+        ) from None
+
+
+def make(name: str, params: dict | None, dt_s: float, u_min: float, u_max: float,
+         where: str = "controller") -> Controller:
+    """Build controller ``name`` from a parameter mapping (validated)."""
+    cls = get(name)
+    return cls(build(cls.Params, params or {}, where), dt_s, u_min, u_max)
+
+
+def _load_all() -> None:
+    # Importing the modules registers their classes; done lazily to avoid import cycles.
+    from . import baselines, rc_smflc  # noqa: F401
+
+
+def clip(x: float, lo: float, hi: float) -> float:
+    """``x`` limited to ``[lo, hi]``."""
+    return hi if x > hi else (lo if x < lo else x)
+
+
+DerivativeFn = Callable[[float], float]

@@ -1,0 +1,361 @@
+"""The RC-SMFLC law of Section 4 (eqs. 41-46): paper-faithful and robust.
+
+Both variants share the paper's structure:
+
+* the sliding condition ``s = e * edot`` (eq. 43) with ``e = y - y_d``;
+* rules R1-R4 (Section 4.2): converging (``s < 0``) keeps the direction of change of u,
+  diverging (``s > 0``) reverses it (increase <-> decrease), see :func:`next_mode`;
+* the change is realised by the fuzzy rule base ``IF u_k is U_i THEN u_{k+1} is U_{i+1}``
+  (increase) or ``... U_{i-1}`` (decrease) over ``n`` subsets of the control universe,
+  inferred with eq. (45) (:func:`rcsmflc.fuzzy.infer_shift`);
+* narrowing (Fig. 18, eq. 44): at a crossing of the diagonal ``e = 0`` the universe becomes
+  the interval between the last control value on either side of ``e = 0``, divided again
+  into ``n`` subsets, so ``delta = width / n`` shrinks as the output nears the set-point;
+* eq. (46): no model (``b_hat = 1, f_hat = 0, G = 1``), start from ``u0``.
+
+``rcsmflc-faithful`` applies this at every sample, exactly as stated.  SPEC §1.2 lists how
+that fails on real dynamics; ``rcsmflc`` (the default) keeps the same rules and adds, each
+as a named parameter of :class:`RCParams`:
+
+``event_period_s``
+    time-scale separation: the law acts once per event period on the *mean* error of the
+    period, so a lagging plant has time to answer a change of u and noise averages out;
+``edot_filter_s``
+    an optional first-order filter on the event-to-event error rate;
+``noise_sigmas``
+    a change of the mean error counts as a sign of ``edot`` only when it exceeds this many
+    standard errors of the mean (measured within the period), so noise cannot flip modes;
+``refractory_events``
+    after a reversal no further reversal for this many events (a lagging plant keeps
+    diverging for a while after a correct reversal);
+``expand_after_events`` / ``expand_factor``
+    re-expansion: when the error keeps its sign and does not shrink by ``progress_ratio``
+    for this many events, the bracket no longer holds u* (the plant changed): delta grows
+    by ``expand_factor`` and the universe is re-centred ahead of u;
+``bracket_margin``
+    the narrowed bracket is widened by this fraction of its width on each side, because
+    with plant lag the values at a crossing straddle u* only approximately;
+``track_setpoint``
+    on a moving set-point (``yd_rate != 0``) u moves the way the set-point moves and the
+    law adapts its rate: a growing lag re-expands, a crossing or growing lead shrinks
+    delta; reversing on ``e * edot > 0`` there would be wrong (SPEC §1.2);
+``anti_windup``
+    while the actuator is saturated in the current direction, u is held, not pushed on.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Literal
+
+from .config import require
+from .controller import Controller, register
+from .fuzzy import infer_shift
+
+
+def next_mode(mode: int, s_sign: int) -> int:
+    """Rules R1-R4 of Section 4.2.
+
+    Parameters
+    ----------
+    mode : {+1, -1}
+        Previous control action: +1 increase, -1 decrease.
+    s_sign : {-1, 0, +1}
+        ``sign(e * edot)``.
+
+    Returns
+    -------
+    int
+        R1/R2: ``s < 0`` (converging) keeps ``mode``; R3/R4: ``s > 0`` (diverging) reverses
+        it.  ``s = 0`` carries no information and keeps the mode.
+    """
+    return -mode if s_sign > 0 else mode
+
+
+@dataclass
+class RCParams:
+    """Parameters of both RC-SMFLC variants (the faithful law ignores the robust ones).
+
+    Attributes
+    ----------
+    n_subsets : int
+        Number n of fuzzy subsets of the control universe (>= 2).
+    shape : {"triangular", "gaussian"}
+        Membership function shape.
+    sigma_factor : float
+        Gaussian width relative to the subset spacing.
+    u0 : float
+        Initial control value (eq. 46), clipped to the actuator limits.
+    initial_mode : {1, -1}
+        First control action: increase (+1) or decrease (-1).
+    universe_lo, universe_hi : float or None
+        Initial universe; ``None`` = the actuator limits (faithful law) or a window of
+        ``initial_width_frac`` of the actuator range around ``u0`` (robust law).
+    event_period_s, edot_filter_s, noise_sigmas, refractory_events, expand_after_events,
+    expand_factor, progress_ratio, bracket_margin, anti_windup, track_setpoint,
+    initial_width_frac,
+    min_delta_frac :
+        The robust law's remedies (see the module docstring).  ``min_delta_frac`` is the
+        floor of delta as a fraction of the actuator range, so the law never freezes.
+    """
+
+    n_subsets: int = 7
+    shape: Literal["triangular", "gaussian"] = "triangular"
+    sigma_factor: float = 0.6
+    u0: float = 0.0
+    initial_mode: Literal[1, -1] = 1
+    universe_lo: float | None = None
+    universe_hi: float | None = None
+    event_period_s: float = 0.5
+    edot_filter_s: float = 0.0
+    noise_sigmas: float = 3.0
+    refractory_events: int = 2
+    expand_after_events: int = 3
+    expand_factor: float = 2.0
+    progress_ratio: float = 0.9
+    bracket_margin: float = 0.5
+    anti_windup: bool = True
+    track_setpoint: bool = True
+    initial_width_frac: float = 0.1
+    min_delta_frac: float = 1e-4
+
+    def validate(self) -> None:
+        require(self.n_subsets >= 2, "n_subsets", f"must be >= 2, got {self.n_subsets}")
+        require(self.sigma_factor > 0, "sigma_factor", "must be > 0")
+        if self.universe_lo is not None and self.universe_hi is not None:
+            require(self.universe_lo < self.universe_hi, "universe_lo",
+                    f"must be < universe_hi, got {self.universe_lo} >= {self.universe_hi}")
+        require(self.event_period_s > 0, "event_period_s", f"must be > 0, got {self.event_period_s}")
+        require(self.edot_filter_s >= 0, "edot_filter_s", "must be >= 0")
+        require(self.noise_sigmas >= 0, "noise_sigmas", "must be >= 0")
+        require(self.refractory_events >= 0, "refractory_events", "must be >= 0")
+        require(self.expand_after_events >= 1, "expand_after_events", "must be >= 1")
+        require(self.expand_factor >= 1, "expand_factor", "must be >= 1")
+        require(0 < self.progress_ratio <= 1, "progress_ratio", "must be in (0, 1]")
+        require(self.bracket_margin >= 0, "bracket_margin", "must be >= 0")
+        require(0 < self.initial_width_frac <= 1, "initial_width_frac", "must be in (0, 1]")
+        require(0 < self.min_delta_frac < 1, "min_delta_frac", "must be in (0, 1)")
+
+
+class _RCBase(Controller):
+    Params = RCParams
+
+    def _initial_universe(self, default_width: float) -> tuple[float, float]:
+        p = self.p
+        if p.universe_lo is not None and p.universe_hi is not None:
+            lo, hi = p.universe_lo, p.universe_hi
+        else:
+            lo, hi = self.u - 0.5 * default_width, self.u + 0.5 * default_width
+        return self._fit(lo, hi)
+
+    def _fit(self, lo: float, hi: float) -> tuple[float, float]:
+        """Shift/clip ``[lo, hi]`` into the actuator limits, keeping a non-zero width."""
+        width = min(hi - lo, self.u_max - self.u_min)
+        if lo < self.u_min:
+            lo, hi = self.u_min, self.u_min + width
+        if hi > self.u_max:
+            lo, hi = self.u_max - width, self.u_max
+        return lo, hi
+
+    def _set_universe(self, lo: float, hi: float) -> None:
+        self.universe_lo, self.universe_hi = lo, hi
+        self.delta = (hi - lo) / self.p.n_subsets
+
+    def _narrow(self, u_a: float, u_b: float, margin: float, min_width: float) -> None:
+        """Eq. (44)/Fig. 18: the universe becomes the bracket between the two last values."""
+        lo, hi = (u_a, u_b) if u_a <= u_b else (u_b, u_a)
+        width = max((hi - lo) * (1.0 + 2.0 * margin), min_width)
+        mid = 0.5 * (lo + hi)
+        self._set_universe(*self._fit(mid - 0.5 * width, mid + 0.5 * width))
+        self.crossings += 1
+
+    def _shift(self, mode: int) -> float:
+        """One inference of the increase/decrease rule base (eq. 45)."""
+        self.events += 1
+        return infer_shift(self.u, self.universe_lo, self.universe_hi, self.p.n_subsets,
+                           mode, self.p.shape, self.p.sigma_factor)
+
+
+@register
+class FaithfulRCSMFLC(_RCBase):
+    """RC-SMFLC exactly as Section 4 states it: one event per sample.
+
+    ``edot`` is the backward difference of e over one sample; at every sample R1-R4 choose
+    the direction and the rule base moves u by one subset; at every crossing of ``e = 0``
+    the universe narrows to ``[u_{k-1}, u_k]`` (the last inputs in effect on either side).
+    The universe starts as the actuator range (or ``universe_lo/hi``).
+    """
+
+    name = "rcsmflc-faithful"
+
+    def reset(self) -> None:
+        self._reset_common(self.p.u0)
+        self.mode = self.p.initial_mode
+        self._set_universe(*self._initial_universe(self.u_max - self.u_min))
+        self._e_prev = math.nan
+        self._u_side = {1: self.u, -1: self.u}
+        # A degenerate bracket (equal values) would make delta 0; keep a tiny floor.
+        self._min_width = 1e-9 * (self.u_max - self.u_min)
+
+    def _update(self, y: float, y_d: float, yd_rate: float, saturation: int) -> float:
+        e = y - y_d
+        e_prev = self._e_prev
+        self._e_prev = e
+        side = 1 if e > 0 else (-1 if e < 0 else 0)
+        if e_prev != e_prev:  # first sample: no edot yet, act in the initial direction
+            if side:
+                self._u_side[side] = self.u
+            return self._shift(self.mode)
+        if e * e_prev < 0:  # sign(e_k e_{k+1}) < 0: crossing of the diagonal e = 0
+            self._narrow(self._u_side[-side], self.u, 0.0, self._min_width)
+        if side:
+            self._u_side[side] = self.u
+        edot = (e - e_prev) / self.dt_s
+        s = e * edot
+        self.mode = next_mode(self.mode, (s > 0) - (s < 0))
+        return self._shift(self.mode)
+
+
+@register
+class RCSMFLC(_RCBase):
+    """The robust RC-SMFLC (default): the paper's rules on an event time scale.
+
+    See the module docstring for each remedy.  Between events u is held.  An event uses the
+    mean error over its period; the change of that mean between events is the (filtered)
+    ``edot``.  Crossings, narrowing and R1-R4 are the paper's; re-expansion, refractory
+    reversals, the noise test and anti-windup are the additions.
+    """
+
+    name = "rcsmflc"
+
+    def reset(self) -> None:
+        p = self.p
+        self._reset_common(p.u0)
+        self.mode = p.initial_mode
+        span = self.u_max - self.u_min
+        self._set_universe(*self._initial_universe(p.initial_width_frac * span))
+        self._min_width = p.n_subsets * p.min_delta_frac * span
+        self._m = max(1, round(p.event_period_s / self.dt_s))
+        self._alpha = 1.0 if p.edot_filter_s == 0 else 1.0 - math.exp(
+            -self._m * self.dt_s / p.edot_filter_s)
+        self._sum = self._sq = self._rsum = 0.0
+        self._n = 0
+        self._ebar_prev = math.nan
+        self._sem_prev = 0.0
+        self._rate = 0.0
+        self._refractory = 0
+        self._stall = 0
+        self.expansions = 0
+        self._u_side = {1: self.u, -1: self.u}
+
+    def _update(self, y: float, y_d: float, yd_rate: float, saturation: int) -> float:
+        e = y - y_d
+        self._sum += e
+        self._sq += e * e
+        self._rsum += yd_rate
+        self._n += 1
+        if self._n < self._m:
+            return self.u
+        p = self.p
+        m = self._n
+        ebar = self._sum / m
+        sem = math.sqrt(max(self._sq / m - ebar * ebar, 0.0) / m)
+        rate_d = self._rsum / m
+        self._sum = self._sq = self._rsum = 0.0
+        self._n = 0
+        ebar_prev = self._ebar_prev
+        self._ebar_prev = ebar
+        side = 1 if ebar > 0 else (-1 if ebar < 0 else 0)
+        if ebar_prev != ebar_prev:  # first event
+            self._sem_prev = sem
+            if side:
+                self._u_side[side] = self.u
+            return self._step(saturation)
+
+        crossed = ebar * ebar_prev < 0
+        if crossed:
+            # A bracket never narrower than the step that produced the crossing: with u pinned
+            # at a universe edge both values coincide and the paper's bisection degenerates.
+            self._narrow(self._u_side[-side], self.u, p.bracket_margin,
+                         max(self._min_width, self.delta))
+            self._stall = 0
+        if side:
+            self._u_side[side] = self.u
+
+        # Filtered event-to-event change of the mean error, and its noise threshold.
+        self._rate += self._alpha * ((ebar - ebar_prev) - self._rate)
+        thr_e = p.noise_sigmas * sem
+        thr_rate = p.noise_sigmas * math.hypot(sem, self._sem_prev)
+        self._sem_prev = sem
+        rate = self._rate
+        s_sign = 0
+        if abs(ebar) > thr_e and abs(rate) > thr_rate:
+            s_sign = 1 if ebar * rate > 0 else -1
+
+        if p.track_setpoint and rate_d != 0.0:
+            self._track(1 if rate_d > 0 else -1, side, ebar, ebar_prev, crossed, thr_e)
+            return self._step(saturation)
+
+        if self._refractory > 0:
+            self._refractory -= 1
+        elif s_sign > 0:
+            self.mode = next_mode(self.mode, s_sign)
+            self._refractory = p.refractory_events
+
+        if not crossed:
+            progressing = abs(ebar) <= p.progress_ratio * abs(ebar_prev)
+            if abs(ebar) > thr_e and not progressing:
+                self._stall += 1
+            else:
+                self._stall = 0
+            if self._stall >= p.expand_after_events:
+                self._expand()
+        return self._step(saturation)
+
+    def _track(self, d: int, side: int, ebar: float, ebar_prev: float, crossed: bool,
+               thr_e: float) -> None:
+        """Moving set-point: the direction is the set-point's (eq. 46 takes b_hat = 1 > 0),
+        and the law adapts the *rate* of u instead of reversing.
+
+        Reversing on ``e * edot > 0`` is wrong here (SPEC §1.2): a growing lag means u moves
+        too slowly, a growing lead that it moves too fast.  Lagging without progress
+        re-expands (faster); a crossing or a growing lead shrinks delta (slower).
+        """
+        p = self.p
+        self.mode = d
+        self._refractory = 0
+        growing = abs(ebar) > thr_e and abs(ebar) > p.progress_ratio * abs(ebar_prev)
+        if side == d and (crossed or growing):
+            self._place(max(self.delta / p.expand_factor, self._min_width / p.n_subsets))
+            self._stall = 0
+        elif side == -d and growing:
+            self._stall += 1
+            if self._stall >= p.expand_after_events:
+                self._expand()
+        else:
+            self._stall = 0
+
+    def _place(self, delta: float) -> None:
+        """Universe of n subsets of width ``delta`` placed ahead of u in the current mode."""
+        n = self.p.n_subsets
+        if self.mode > 0:
+            lo = self.u - delta
+            hi = lo + n * delta
+        else:
+            hi = self.u + delta
+            lo = hi - n * delta
+        self._set_universe(*self._fit(lo, hi))
+
+    def _expand(self) -> None:
+        """Re-expansion: the bracket no longer holds u*, so grow delta ahead of u."""
+        n = self.p.n_subsets
+        self._place(min(self.delta * self.p.expand_factor, (self.u_max - self.u_min) / n))
+        self._stall = 0
+        self.expansions += 1
+
+    def _step(self, saturation: int) -> float:
+        if self.p.anti_windup and saturation == self.mode:
+            self.events += 1
+            return self.u  # pushing further into a saturated actuator only winds up
+        return self._shift(self.mode)

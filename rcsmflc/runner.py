@@ -1,0 +1,201 @@
+"""Run a scenario: build the plant and controller, step them, compute the metrics.
+
+The loop is the same for every plant::
+
+    y_d, yd_rate = reference(t, position)
+    u = controller.update(y, y_d, yd_rate, saturation)
+    observation = plant.step(u)
+
+Samples are appended to plain lists inside the loop (cheap) and turned into arrays once at
+the end; the Rerun recording and the metrics read those arrays.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import controller as controllers
+from .config import ConfigError, to_dict
+from .metrics import PhaseSpan, phase_metrics
+from .plant import PlantFault
+from .scenario import Scenario
+from .welding import WeldingPlant
+
+
+@dataclass
+class Trace:
+    """Per-sample series of a run (SI units, output units of the plant)."""
+
+    t_s: np.ndarray
+    y: np.ndarray
+    y_true: np.ndarray
+    y_d: np.ndarray
+    u: np.ndarray
+    mode: np.ndarray
+    delta: np.ndarray
+    universe_lo: np.ndarray
+    universe_hi: np.ndarray
+    events: np.ndarray
+    crossings: np.ndarray
+    phase: np.ndarray
+    extra: dict[str, np.ndarray] = field(default_factory=dict)
+
+
+@dataclass
+class RunResult:
+    """A finished (or stopped) run: the JSON summary and the trace."""
+
+    summary: dict
+    trace: Trace
+    scenario: Scenario
+    error: str | None = None
+
+
+# -- set-points ---------------------------------------------------------------------------------
+def welding_reference(scn: Scenario) -> tuple[np.ndarray, list[tuple[str, int, int]], float]:
+    """Set-point per sample and the phases ``(name, start, stop)`` of a welding scenario."""
+    dt = scn.welding.sample_period_s
+    values: list[np.ndarray] = []
+    phases = []
+    prev = scn.welding.y0
+    k = 0
+    for i, ph in enumerate(scn.phases):
+        n = max(1, int(round(ph.duration_s / dt)))
+        start = prev if ph.start is None else ph.start
+        values.append(start + (ph.end - start) * np.arange(1, n + 1) / n)
+        phases.append((ph.name or f"phase-{i}", k, k + n))
+        k += n
+        prev = ph.end
+    return np.concatenate(values), phases, dt
+
+
+# -- the run -------------------------------------------------------------------------------------
+def run(scn: Scenario, progress=None) -> RunResult:
+    """Run ``scn`` once (or ``trials`` times for iterative learning) and return the result.
+
+    Raises
+    ------
+    ConfigError
+        For bad input detected while building the plant or controller.
+    """
+    if scn.plant == "rover":
+        from .rover_run import run_rover  # MuJoCo only needed for the rover
+
+        return run_rover(scn, progress)
+    return _run_welding(scn, progress)
+
+
+def _run_welding(scn: Scenario, progress=None) -> RunResult:
+    w = scn.welding
+    ref, phases, dt = welding_reference(scn)
+    plant = WeldingPlant(dt, w.u_min, w.u_max, w.y0, w.noise_std)
+    ctl = controllers.make(scn.controller_name, scn.controller_params(), dt, w.u_min, w.u_max,
+                           _where(scn))
+    # A piecewise set-point: its rate is that of the segment, not a smeared gradient.
+    rate = np.diff(np.concatenate([[w.y0], ref])) / dt
+    for _, a, b in phases:
+        rate[a] = rate[a + 1] if b - a > 1 else 0.0
+    trials = getattr(ctl, "trials", 1)
+    wall0 = time.perf_counter()
+    for trial in range(trials):
+        if trial:
+            ctl.end_trial()
+        rec = _Recorder()
+        obs = plant.reset(scn.seed)
+        ctl_update = ctl.update
+        step = plant.step
+        for k in range(len(ref)):
+            r = float(ref[k])
+            u = ctl_update(obs.y, r, float(rate[k]), plant.saturation)
+            obs = step(u)
+            rec.add(k * dt, obs.y, obs.y_true, r, u, ctl)
+    wall = time.perf_counter() - wall0
+    trace = rec.trace(phases)
+    spans = [PhaseSpan(name, a, b, _band(scn, trace.y_d[a:b])) for name, a, b in phases]
+    summary = summarize(scn, ctl, trace, spans, dt, wall, discrete=True, plant_name="welding")
+    if trials > 1:
+        summary["trials"] = trials
+    return RunResult(summary, trace, scn)
+
+
+def _where(scn: Scenario) -> str:
+    name = scn.controller_name
+    return "controller" if name in ("rcsmflc", "rcsmflc-faithful") else f"controller.{name}"
+
+
+def _band(scn: Scenario, y_d: np.ndarray) -> float:
+    m = scn.metrics
+    if m.band_abs is not None:
+        return m.band_abs
+    return m.band_rel * max(float(np.max(np.abs(y_d))), 1e-12)
+
+
+class _Recorder:
+    """Collects one sample per step in lists (cheap appends), arrays at the end."""
+
+    def __init__(self) -> None:
+        self.cols: dict[str, list] = {k: [] for k in (
+            "t_s", "y", "y_true", "y_d", "u", "mode", "delta", "universe_lo", "universe_hi",
+            "events", "crossings")}
+        c = self.cols
+        self._t, self._y, self._yt, self._r, self._u = c["t_s"], c["y"], c["y_true"], c["y_d"], c["u"]
+        self._m, self._d, self._lo, self._hi = c["mode"], c["delta"], c["universe_lo"], c["universe_hi"]
+        self._ev, self._cr = c["events"], c["crossings"]
+
+    def add(self, t, y, yt, r, u, ctl) -> None:
+        self._t.append(t)
+        self._y.append(y)
+        self._yt.append(yt)
+        self._r.append(r)
+        self._u.append(u)
+        self._m.append(ctl.mode)
+        self._d.append(ctl.delta)
+        self._lo.append(ctl.universe_lo)
+        self._hi.append(ctl.universe_hi)
+        self._ev.append(ctl.events)
+        self._cr.append(ctl.crossings)
+
+    def trace(self, phases, extra=None) -> Trace:
+        arr = {k: np.asarray(v, dtype=float) for k, v in self.cols.items()}
+        for k in ("mode", "events", "crossings"):
+            arr[k] = arr[k].astype(np.int64)
+        phase = np.zeros(len(arr["t_s"]), dtype=np.int64)
+        for i, (_, a, b) in enumerate(phases):
+            phase[a:b] = i
+        return Trace(**arr, phase=phase, extra=extra or {})
+
+
+def summarize(scn: Scenario, ctl, trace: Trace, spans: list[PhaseSpan], dt: float, wall: float,
+              discrete: bool, plant_name: str, **run_fields) -> dict:
+    """The run's JSON object (the schema of the CLI's ``--json``)."""
+    phases = [phase_metrics(trace.t_s, trace.y_true, trace.y_d, trace.u, trace.events,
+                            trace.crossings, s, dt, discrete) for s in spans]
+    steps = len(trace.t_s)
+    sim = steps * dt
+    summary = {
+        "scenario": scn.name,
+        "plant": plant_name,
+        "controller": scn.controller_name,
+        "seed": scn.seed,
+        "steps": steps,
+        "sim_time_s": sim,
+        "wall_time_s": wall,
+        "real_time_factor": sim / wall if wall > 0 else math.inf,
+        "converged": all(p["settling_time_s"] is not None for p in phases),
+        "held_nonfinite_measurements": int(ctl.held_nonfinite),
+        "phases": phases,
+    }
+    summary.update(run_fields)
+    return summary
+
+
+def parameters_document(scn: Scenario) -> dict:
+    """The scenario as plain data (for the recording and reports)."""
+    return to_dict(scn)
+
+
+__all__ = ["run", "RunResult", "Trace", "ConfigError", "PlantFault", "summarize"]
