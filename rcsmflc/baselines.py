@@ -319,3 +319,25 @@ class ILC(Controller):
         self._k = 0
         self.trial += 1
         self.events += 1
+
+
+# -- no control ----------------------------------------------------------------------------------
+@dataclass
+class NoneParams:
+    """A constant output (``u0``): the hybrid's PD + feedforward alone, or open loop."""
+
+    u0: float = 0.0
+
+
+@register
+class NoControl(Controller):
+    """No adaptive action: a constant output ``u0`` (``--controller none``)."""
+
+    name = "none"
+    Params = NoneParams
+
+    def reset(self) -> None:
+        self._reset_common(self.p.u0)
+
+    def _update(self, y, y_d, yd_rate, saturation):
+        return self.u

@@ -107,7 +107,7 @@ class RCParams:
     initial_mode: Literal[1, -1] = 1
     universe_lo: float | None = None
     universe_hi: float | None = None
-    event_period_s: float = 0.5
+    event_period_s: float = 0.25
     edot_filter_s: float = 0.0
     noise_sigmas: float = 3.0
     refractory_events: int = 2
@@ -320,21 +320,17 @@ class RCSMFLC(_RCBase):
 
         Reversing on ``e * edot > 0`` is wrong here (SPEC §1.2): a growing lag means u moves
         too slowly, a growing lead that it moves too fast.  Lagging without progress
-        re-expands (faster); a crossing or a growing lead shrinks delta (slower).
+        re-expands (faster), a growing lead shrinks delta (slower), by ``expand_factor``.
         """
         p = self.p
         self.mode = d
         self._refractory = 0
+        self._stall = 0
         growing = abs(ebar) > thr_e and abs(ebar) > p.progress_ratio * abs(ebar_prev)
-        if side == d and (crossed or growing):
+        if growing and side == d:
             self._place(max(self.delta / p.expand_factor, self._min_width / p.n_subsets))
-            self._stall = 0
-        elif side == -d and growing:
-            self._stall += 1
-            if self._stall >= p.expand_after_events:
-                self._expand()
-        else:
-            self._stall = 0
+        elif growing and side == -d:
+            self._expand()
 
     def _place(self, delta: float) -> None:
         """Universe of n subsets of width ``delta`` placed ahead of u in the current mode."""

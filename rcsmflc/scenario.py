@@ -2,7 +2,7 @@
 
 A scenario names its plant and holds one section per concern::
 
-    name, description, plant = "welding" | "rover", seed
+    name, description, plant = "welding" | "rover", seed, base (another scenario to extend)
     [welding]     sample period, torch limits, initial output, noise     (welding plant)
     [[phases]]    set-point segments: name, duration_s, start, end       (welding plant)
     [terrain]     kind, transition_m, [[terrain.segments]] length_m/grade (rover)
@@ -39,7 +39,7 @@ RC_FAMILY = ("rcsmflc", "rcsmflc-faithful")
 class WeldingSection:
     """The welding plant: sample period (s), torch power limits (kW), initial output (K/s)."""
 
-    sample_period_s: float = 0.02
+    sample_period_s: float = 0.01
     u_min: float = 0.0
     u_max: float = 10.0
     y0: float = 0.0
@@ -136,7 +136,7 @@ class NoiseSection:
 class HybridSection:
     """Gains of the hybrid structure, eqs. (52)-(55): Kp (1/s) and Kd (dimensionless)."""
 
-    kp: float = 2.0
+    kp: float = 4.0
     kd: float = 0.0
     derivative_filter_s: float = 0.05
 
@@ -237,7 +237,24 @@ def load_raw(ref: str) -> tuple[dict, Path]:
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"scenario: {path} is not valid TOML: {exc}") from None
     data.setdefault("name", path.stem)
+    base = data.pop("base", None)
+    if base is not None:
+        # ``base = "other"``: start from another scenario's data, this file's tables win.
+        if not isinstance(base, str) or base == data["name"]:
+            raise ConfigError(f"base: expected another scenario's name, got {base!r}")
+        parent, _ = load_raw(base)
+        data = _merge(parent, data)
     return data, path
+
+
+def _merge(base: dict, over: dict) -> dict:
+    out = copy.deepcopy(base)
+    for key, value in over.items():
+        if isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key] = _merge(out[key], value)
+        else:
+            out[key] = copy.deepcopy(value)
+    return out
 
 
 def parse_value(text: str) -> Any:

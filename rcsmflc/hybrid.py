@@ -1,0 +1,75 @@
+"""The hybrid PD + feedforward structure of Section 6.2.2 (eqs. 52-55), velocity form.
+
+    F = (m + I_R) (dv_d/dt - Kp e - Kd edot) + I_R' v^2 + F_RC,      e = v - v_d
+
+(the paper writes ``e = v_d - v``; this package keeps ``e = y - y_d`` everywhere, hence the
+minus signs).  ``m`` and ``I_R`` come from the compiled robot model, never typed in twice;
+``I_R' = dI_R/ds`` is zero for wheels of constant inertia.  The grade, rolling resistance,
+an unknown payload and everything else are left to the adaptive term ``F_RC``, which is any
+registered controller (by default the robust RC-SMFLC) or ``none``.  By eq. (55) the PD part
+makes the error dynamics a stable first-order filter with pole ``-Kp`` and the adaptive term
+compensates ``m g z'(s)``: it acts as accelerator or brake.
+"""
+
+from __future__ import annotations
+
+from .baselines import Differentiator
+from .controller import Controller
+
+
+class Hybrid:
+    """Total longitudinal force from feedforward, PD and an adaptive term.
+
+    Parameters
+    ----------
+    adaptive : Controller
+        The adaptive term (output in N, limited to the plant's force range); ``none`` is the
+        registered constant-zero controller.
+    mass_kg, reflected_inertia_kg : float
+        m and I_R of the robot model.
+    kp : float
+        Proportional gain on the speed error, 1/s.
+    kd : float
+        Derivative gain (on the filtered rate of the speed error), dimensionless.
+    dt_s, u_min, u_max : float
+        Sample period and force limits of the plant.
+    derivative_filter_s : float
+        Low-pass time constant of the error rate used by Kd, s.
+    """
+
+    def __init__(self, adaptive: Controller, mass_kg: float, reflected_inertia_kg: float,
+                 kp: float, kd: float, dt_s: float, u_min: float, u_max: float,
+                 derivative_filter_s: float = 0.05) -> None:
+        self.adaptive = adaptive
+        self.m_eff_kg = mass_kg + reflected_inertia_kg
+        self.kp = kp
+        self.kd = kd
+        self.u_min = u_min
+        self.u_max = u_max
+        self._de = Differentiator(dt_s, derivative_filter_s)
+        self.f_ff_n = self.f_pd_n = self.f_rc_n = self.f_n = 0.0
+        self.saturation = 0
+        self.held_nonfinite = 0
+
+    def update(self, v: float, v_d: float, a_d: float) -> float:
+        """Total force for this step (N), within the limits; parts kept for logging."""
+        e = v - v_d
+        if e - e != 0.0:
+            # A non-finite speed reading never reaches the motors: hold the last force.
+            self.held_nonfinite += 1
+            return self.f_n
+        m = self.m_eff_kg
+        self.f_ff_n = m * a_d  # + I_R' v^2, zero for constant wheel inertia
+        edot = self._de(e) if self.kd else 0.0
+        self.f_pd_n = -m * (self.kp * e + self.kd * edot)
+        # The feedforward carries dv_d/dt, so the adaptive term sees a fixed set-point.
+        self.f_rc_n = self.adaptive.update(v, v_d, 0.0, self.saturation)
+        f = self.f_ff_n + self.f_pd_n + self.f_rc_n
+        if f >= self.u_max:
+            self.saturation, f = 1, self.u_max
+        elif f <= self.u_min:
+            self.saturation, f = -1, self.u_min
+        else:
+            self.saturation = 0
+        self.f_n = f
+        return f

@@ -1,0 +1,158 @@
+"""Running a rover scenario: terrain from the profile, the MuJoCo rover, the hybrid law.
+
+Phases are entered by position: a phase is a terrain segment, from the step the chassis
+crosses the segment's start.  The desired speed ramps from 0 to ``speed.target_mps`` over
+``speed.ramp_s``; the run ends when the chassis passes the end of the profile.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from . import controller as controllers
+from .config import ConfigError
+from .hybrid import Hybrid
+from .metrics import PhaseSpan, rms
+from .rover import RoverPlant, roll_pitch_from_quat
+from .runner import RunResult, _Recorder, summarize
+from .scenario import ROOT, Scenario
+from .terrain import GradeProfile, rolling_profile
+
+#: poses for the 3-D view and the attitude metrics are sampled at this rate, Hz
+POSE_RATE_HZ = 60.0
+
+
+def build_profile(scn: Scenario):
+    """The scenario's grade profile (segments, or a seeded rolling profile)."""
+    t = scn.terrain
+    try:
+        if t.rolling:
+            return rolling_profile(scn.seed, t.rolling_length_m, t.rolling_max_grade)
+        return GradeProfile([(s.length_m, s.grade) for s in t.segments], t.transition_m)
+    except ValueError as exc:
+        raise ConfigError(str(exc)) from None
+
+
+def build_plant(scn: Scenario) -> RoverPlant:
+    """The MuJoCo rover on the scenario's terrain (ConfigError for an impossible setup)."""
+    robot = ROOT / scn.rover.robot if not scn.rover.robot.startswith("/") else scn.rover.robot
+    try:
+        return RoverPlant(build_profile(scn), scn.terrain.kind, scn.seed, scn.rover.timestep_s,
+                          scn.rover.payload_kg, scn.noise.velocity_std, robot,
+                          roughness_m=scn.terrain.roughness_m)
+    except ValueError as exc:
+        raise ConfigError(str(exc)) from None
+
+
+def build_hybrid(scn: Scenario, plant: RoverPlant) -> Hybrid:
+    """The hybrid law with the scenario's adaptive term (``none`` = PD + feedforward only)."""
+    name = scn.controller_name
+    where = "controller" if name in ("rcsmflc", "rcsmflc-faithful") else f"controller.{name}"
+    adaptive = controllers.make(name, scn.controller_params(), plant.dt_s, plant.u_min,
+                                plant.u_max, where)
+    h = scn.hybrid
+    return Hybrid(adaptive, plant.nominal_mass_kg, plant.reflected_inertia_kg, h.kp, h.kd,
+                  plant.dt_s, plant.u_min, plant.u_max, h.derivative_filter_s)
+
+
+def run_rover(scn: Scenario, progress=None) -> RunResult:
+    """Run a rover scenario once; see :func:`rcsmflc.runner.run`."""
+    plant = build_plant(scn)
+    hyb = build_hybrid(scn, plant)
+    ctl = hyb.adaptive
+    profile = plant.profile
+    dt = plant.dt_s
+    x_end = float(profile.total_length_m)
+    v_target, ramp_s = scn.speed.target_mps, scn.speed.ramp_s
+    a_ramp = v_target / ramp_s
+    max_t = scn.rover.max_duration_s or (ramp_s + 2.0 * x_end / v_target + 10.0)
+    max_steps = int(math.ceil(max_t / dt))
+    pose_every = max(1, int(round(1.0 / (POSE_RATE_HZ * dt))))
+
+    rec = _Recorder()
+    f_ff, f_pd, f_rc, sat, xs, grade = [], [], [], [], [], []
+    pose_k, pose_q, pose_p = [], [], []
+    obs = plant.reset(scn.seed)
+    update = hyb.update
+    step = plant.step
+    grade_at = profile.grade_at
+    pose_view = plant.pose_view
+    wall0 = time.perf_counter()
+    k = 0
+    while k < max_steps and obs.position_m < x_end:
+        t = k * dt
+        if t < ramp_s:
+            v_d, a_d = a_ramp * t, a_ramp
+        else:
+            v_d, a_d = v_target, 0.0
+        u = update(obs.y, v_d, a_d)
+        obs = step(u)
+        rec.add(t, obs.y, obs.y_true, v_d, u, ctl)
+        f_ff.append(hyb.f_ff_n)
+        f_pd.append(hyb.f_pd_n)
+        f_rc.append(hyb.f_rc_n)
+        sat.append(plant.last_saturated)
+        xs.append(obs.position_m)
+        if k % pose_every == 0:
+            pose_k.append(k)
+            pose_p.append(pose_view.copy())
+        k += 1
+        if progress is not None and k % 5000 == 0:
+            progress(obs.position_m / x_end)
+    wall = time.perf_counter() - wall0
+
+    x = np.asarray(xs)
+    poses = np.asarray(pose_p).reshape(-1, 7)
+    roll, pitch = roll_pitch_from_quat(poses[:, 3:])
+    grade_pose = np.asarray(grade_at(poses[:, 0]))
+    extra = {
+        "x_m": x,
+        "grade": np.asarray(grade_at(x)),
+        "f_ff_n": np.asarray(f_ff), "f_pd_n": np.asarray(f_pd), "f_rc_n": np.asarray(f_rc),
+        "saturated": np.asarray(sat, dtype=bool),
+        "pose_step": np.asarray(pose_k, dtype=np.int64), "pose": poses,
+    }
+    extra["torque_nm"] = rec_u_to_torque(np.asarray(rec.cols["u"]), plant)
+    starts = list(profile.boundaries_m)
+    phase_defs = []
+    for i, b in enumerate(starts):
+        a_idx = int(np.searchsorted(x, b, side="left")) if i else 0
+        phase_defs.append(a_idx)
+    phases = []
+    n = len(x)
+    seg_names = [s.name for s in scn.terrain.segments] if not scn.terrain.rolling else []
+    grades = [g for _, g in profile.segments]
+    for i, a_idx in enumerate(phase_defs):
+        b_idx = phase_defs[i + 1] if i + 1 < len(phase_defs) else n
+        if b_idx <= a_idx:
+            continue
+        name = seg_names[i] if i < len(seg_names) and seg_names[i] else f"segment-{i}"
+        phases.append((name, a_idx, b_idx, grades[i]))
+    trace = rec.trace([(nm, a, b) for nm, a, b, _ in phases], extra)
+    band = scn.metrics.band_abs if scn.metrics.band_abs is not None else (
+        scn.metrics.band_rel * v_target)
+    spans = [PhaseSpan(nm, a, b, band, {"grade": g}) for nm, a, b, g in phases]
+    e = trace.y_true - trace.y_d
+    after5 = trace.t_s >= 5.0
+    summary = summarize(
+        scn, ctl, trace, spans, dt, wall, discrete=False, plant_name="rover",
+        max_abs_roll_rad=float(np.max(np.abs(roll))) if len(roll) else 0.0,
+        max_abs_pitch_error_rad=float(np.max(np.abs(pitch - np.arctan(grade_pose))))
+        if len(pitch) else 0.0,
+        lateral_drift_m=float(np.max(np.abs(poses[:, 1]))) if len(poses) else 0.0,
+        rms_error_after_5s=rms(e[after5]),
+        saturated_fraction=float(np.mean(extra["saturated"])) if n else 0.0,
+        mass_kg=plant.nominal_mass_kg, reflected_inertia_kg=plant.reflected_inertia_kg,
+        payload_kg=plant.payload_kg, distance_m=float(x[-1]) if n else 0.0,
+    )
+    summary["held_nonfinite_measurements"] += hyb.held_nonfinite
+    summary["converged"] = bool(summary["converged"] and n and x[-1] >= x_end)
+    return RunResult(summary, trace, scn)
+
+
+def rec_u_to_torque(u: np.ndarray, plant: RoverPlant) -> np.ndarray:
+    """Per-wheel torque (N m) the plant applied for each total force (same clip as the plant)."""
+    return np.clip(u * plant.wheel_radius_m / 4.0, -plant.torque_limit_nm, plant.torque_limit_nm)
