@@ -1,0 +1,337 @@
+"""The MuJoCo rover as a :class:`~rcsmflc.plant.Plant`: input = total driving force, output = speed.
+
+The paper's model (49)-(51) is ``(m + I_R) dv/dt + I_R' v^2 + m g z'(s) = u`` with u the
+longitudinal force.  Here u (N) becomes four equal wheel torques ``tau = u r / 4``, clipped to
+the motors' limit, and MuJoCo does the rest: contacts, rolling, the terrain, the payload.
+Everything physical is read from the compiled model (mass, wheel radius, torque limit,
+inertias, gravity), never typed in twice.
+
+Per-step cost matters (the runner calls :meth:`RoverPlant.step` at every physics step), so
+the step path uses precomputed sensor addresses, plain floats and no allocations beyond the
+returned :class:`~rcsmflc.plant.Observation`.  Per-step truth for logging is cheap to read:
+
+* attributes ``torque_nm`` (per wheel, after clipping), ``last_saturated``, ``time_s``,
+  ``steps``;
+* ``pose_view``: a live read-only view ``[x, y, z, qw, qx, qy, qz]`` of the chassis pose;
+  copy it into a preallocated log row (``log[k] = plant.pose_view``) and post-process with
+  :func:`roll_pitch_from_quat` and ``profile.grade_at(x)`` (vectorised);
+* :meth:`RoverPlant.roll_pitch_rad`, :meth:`RoverPlant.grade_under_robot` and
+  :meth:`RoverPlant.pitch_error_rad` for a value now (about a microsecond each).
+
+The measured speed is the chassis velocimeter's forward component (chassis frame), i.e. the
+speed along the slope; the path coordinate reported as ``position_m`` is the chassis x (the
+terrain's segments are laid out in x).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from rcsmflc.plant import Observation, PlantFault
+from rcsmflc.terrain import DEFAULT_ROBOT_XML, GradeProfile, build_world
+
+#: chassis up-axis z-component below which the robot counts as flipped (60 deg of tilt)
+FLIP_UP_Z = 0.5
+#: speed at which the rolling loss is evaluated by the feasibility check, m/s (paper: 4.2)
+NOMINAL_SPEED_MPS = 4.2
+_PREFIX = "rover/"
+_WHEELS = ("wheel_fl", "wheel_fr", "wheel_rl", "wheel_rr")
+_NOISE_BLOCK = 4096
+_WARNINGS = (
+    (mujoco.mjtWarning.mjWARN_BADQACC, "bad qacc (MuJoCo mjWARN_BADQACC: accelerations diverged)"),
+    (mujoco.mjtWarning.mjWARN_BADQVEL, "NaN/inf or huge qvel (MuJoCo mjWARN_BADQVEL)"),
+    (mujoco.mjtWarning.mjWARN_BADQPOS, "NaN/inf or huge qpos (MuJoCo mjWARN_BADQPOS)"),
+)
+
+
+def roll_pitch_from_quat(quat_wxyz) -> tuple[np.ndarray, np.ndarray]:
+    """Roll and pitch (rad) of unit quaternions ``[..., (w, x, y, z)]``, vectorised.
+
+    Pitch is positive nose-up (the chassis x axis rising), roll positive left side up
+    (right-handed about the chassis x axis).
+    """
+    q = np.asarray(quat_wxyz, dtype=float)
+    w, x, y, z = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
+    # rows of the rotation matrix used: R[2,0], R[2,1], R[2,2]
+    r20 = 2.0 * (x * z - w * y)
+    r21 = 2.0 * (y * z + w * x)
+    r22 = 1.0 - 2.0 * (x * x + y * y)
+    return np.arctan2(r21, r22), np.arcsin(np.clip(r20, -1.0, 1.0))
+
+
+def check_feasible(
+    profile: GradeProfile,
+    total_mass_kg: float,
+    max_force_n: float,
+    rolling_loss_n: float,
+    g: float = 9.81,
+) -> None:
+    """Raise ValueError if some segment's grade needs more force than the motors give.
+
+    The steady force a segment needs is ``m g sin(atan(grade))`` plus the rolling loss
+    uphill (minus it downhill, where the loss helps braking).  The message names the worst
+    segment and by how much the motors fall short.
+    """
+    worst = None
+    for i, (_, grade) in enumerate(profile.segments):
+        climb_n = total_mass_kg * g * math.sin(math.atan(grade))
+        need_n = abs(climb_n) + (rolling_loss_n if climb_n > 0.0 else -rolling_loss_n)
+        if need_n > max_force_n:
+            short = (need_n - max_force_n) / need_n
+            if worst is None or short > worst[0]:
+                worst = (short, i, grade, need_n)
+    if worst is not None:
+        short, i, grade, need_n = worst
+        raise ValueError(
+            f"terrain.segments[{i}].grade = {grade:g} needs {need_n:.0f} N, motors give at "
+            f"most {max_force_n:.0f} N ({100.0 * short:.0f} % short)"
+        )
+
+
+class RoverPlant:
+    """Four-wheel rover on procedural terrain; input total force N, output forward speed m/s.
+
+    Parameters
+    ----------
+    profile : GradeProfile
+        The terrain (see :mod:`rcsmflc.terrain`).
+    terrain_kind : {"segments", "heightfield"}
+    seed : int
+        Seeds the terrain roughness and (through :meth:`reset`) the velocity noise.
+    timestep_s : float
+        Physics step = control sample, s.  2 ms is stable with margin for this model.
+    payload_kg : float
+        Extra mass on the chassis, unknown to the controller (not in ``nominal_mass_kg``).
+    velocity_noise_std : float
+        Standard deviation of the Gaussian noise added to the measured speed ``y``, m/s.
+    robot_xml : path
+        Rover MJCF.
+    roughness_m, friction
+        Passed to :func:`rcsmflc.terrain.build_world`.
+    require_feasible : bool
+        Check the profile against the motors at construction (:meth:`check_feasible`).
+
+    Attributes
+    ----------
+    dt_s, u_min, u_max : float
+        Sample period (s) and force limits ``-/+ 4 tau_max / r`` (N).
+    wheel_radius_m, nominal_mass_kg, reflected_inertia_kg, torque_limit_nm, g : float
+        Read from the compiled model; ``reflected_inertia_kg`` is I_R = sum of the wheels'
+        spin inertias / r^2 (the paper's I_R term).
+    payload_kg, total_mass_kg : float
+    wheel_damping_nms : float
+        Per-wheel joint damping, the model's rolling loss (``rolling_loss_n(v)``).
+    model, data : mujoco.MjModel, mujoco.MjData
+    """
+
+    def __init__(
+        self,
+        profile: GradeProfile,
+        terrain_kind: str = "segments",
+        seed: int = 0,
+        timestep_s: float = 0.002,
+        payload_kg: float = 0.0,
+        velocity_noise_std: float = 0.0,
+        robot_xml: str | Path = DEFAULT_ROBOT_XML,
+        *,
+        roughness_m: float = 0.0,
+        friction: float = 1.0,
+        require_feasible: bool = True,
+    ) -> None:
+        if not (math.isfinite(velocity_noise_std) and velocity_noise_std >= 0.0):
+            raise ValueError(f"velocity_noise_std = {velocity_noise_std} must be >= 0")
+        self.profile = profile
+        self.terrain_kind = terrain_kind
+        self.velocity_noise_std = float(velocity_noise_std)
+        self.mjcf_root = build_world(profile, terrain_kind, seed, timestep_s, payload_kg,
+                                     robot_xml, roughness_m=roughness_m, friction=friction)
+        self.model = m = mujoco.MjModel.from_xml_string(
+            self.mjcf_root.to_xml_string(), assets=self.mjcf_root.get_assets())
+        self.data = mujoco.MjData(m)
+
+        # -- physical parameters, from the compiled model --------------------------------
+        acts = [m.actuator(_PREFIX + w) for w in _WHEELS]
+        limits = {float(a.ctrlrange[1]) for a in acts} | {float(-a.ctrlrange[0]) for a in acts}
+        if len(limits) != 1:
+            raise ValueError(f"robot_xml: wheel motors need one symmetric ctrlrange, got {limits}")
+        self.torque_limit_nm = limits.pop()
+        self.wheel_radius_m = float(m.geom(_PREFIX + _WHEELS[0]).size[0])
+        root_id = m.body(_PREFIX).id
+        self.payload_kg = float(payload_kg)
+        self.total_mass_kg = float(m.body_subtreemass[root_id])
+        self.nominal_mass_kg = self.total_mass_kg - self.payload_kg
+        dofs = [m.joint(_PREFIX + w).dofadr[0] for w in _WHEELS]
+        self.reflected_inertia_kg = float(sum(m.dof_M0[d] for d in dofs)) / self.wheel_radius_m**2
+        self.wheel_damping_nms = float(m.dof_damping[dofs[0]])
+        self.g = float(-m.opt.gravity[2])
+        self.dt_s = float(m.opt.timestep)
+        self.u_max = 4.0 * self.torque_limit_nm / self.wheel_radius_m
+        self.u_min = -self.u_max
+
+        # -- step-path handles: addresses and live views, looked up once -------------------
+        def adr(name: str) -> int:
+            return int(m.sensor(_PREFIX + name).adr[0])
+
+        self._adr_v = adr("forward_vel")          # x component = forward speed
+        self._adr_pos = adr("chassis_pos")
+        self._adr_quat = adr("chassis_quat")
+        self._adr_wheels = [adr(w + "_vel") for w in _WHEELS]
+        if self._adr_quat != self._adr_pos + 3:
+            raise ValueError("robot_xml: chassis_quat must follow chassis_pos in <sensor>")
+        self._chassis_id = m.body(_PREFIX + "chassis").id
+        self._sensordata = self.data.sensordata
+        self._xmat = self.data.xmat
+        self._ctrl = self.data.ctrl
+        self._up_z_index = self._chassis_id * 9 + 8  # xmat row-major: R[2,2]
+        self.pose_view = self.data.sensordata[self._adr_pos:self._adr_pos + 7]
+        self.pose_view.flags.writeable = False
+        self._r_over_4 = self.wheel_radius_m / 4.0
+
+        if require_feasible:
+            self.check_feasible(profile)
+        self.reset(seed)
+
+    # -- Plant protocol -------------------------------------------------------------------
+
+    def reset(self, seed: int) -> Observation:
+        """Back to the start pose at rest (x = 0.5 m); ``seed`` re-seeds the velocity noise."""
+        mujoco.mj_resetData(self.model, self.data)
+        # the step path is mj_step2 then mj_step1 (so the sensors describe the state after
+        # the step); mj_forward provides the step-1 quantities the first mj_step2 needs
+        mujoco.mj_forward(self.model, self.data)
+        self._rng = np.random.default_rng(seed)
+        # noise is drawn in blocks: one Generator call per step would cost more than the rest
+        self._noisy = self.velocity_noise_std > 0.0
+        self._noise = np.zeros(_NOISE_BLOCK)
+        self._noise_i = _NOISE_BLOCK
+        self.steps = 0
+        self.torque_nm = 0.0
+        self.last_saturated = False
+        self._warn_counts = self._warning_counts()
+        v = self._sensordata.item(self._adr_v)
+        return Observation(v + self._next_noise(), v, self._sensordata.item(self._adr_pos))
+
+    def step(self, u: float) -> Observation:
+        """Apply total force ``u`` (N) as four equal wheel torques for one physics step.
+
+        Raises
+        ------
+        PlantFault
+            ``u`` is NaN/inf (it never reaches the motors), or the state went bad: NaN/inf,
+            diverging accelerations, or the robot flipped.  The message names step, time and
+            cause.
+        """
+        tau = u * self._r_over_4
+        if tau - tau != 0.0:  # NaN or +-inf (inf - inf is NaN): must never reach data.ctrl
+            self._fault(f"input u = {u} is not finite (not applied to the motors)", before=True)
+        if tau > self.torque_limit_nm:
+            tau = self.torque_limit_nm
+            self.last_saturated = True
+        elif tau < -self.torque_limit_nm:
+            tau = -self.torque_limit_nm
+            self.last_saturated = True
+        else:
+            self.last_saturated = False
+        self.torque_nm = tau
+        self._ctrl.fill(tau)
+        d = self.data
+        t_before = d.time
+        mujoco.mj_step2(self.model, d)
+        mujoco.mj_step1(self.model, d)
+        self.steps += 1
+        # MuJoCo resets the data (time back to 0) on NaN/inf/huge qpos, qvel or qacc and counts
+        # a warning: a time that did not advance is the cheap test, the counters name the cause
+        if d.time <= t_before:
+            self._fault(self._warning_cause())
+        if self._xmat.item(self._up_z_index) < FLIP_UP_Z:
+            self._fault(
+                f"robot flipped (chassis up-axis z = {self._xmat.item(self._up_z_index):.2f}"
+                f" < {FLIP_UP_Z})")
+        v = self._sensordata.item(self._adr_v)
+        if v - v != 0.0:  # only if MuJoCo's auto-reset is disabled
+            self._fault(f"forward speed is {v}; {self._warning_cause()}")
+        if self._noisy:
+            i = self._noise_i
+            if i == _NOISE_BLOCK:
+                self._noise = self._rng.normal(0.0, self.velocity_noise_std, _NOISE_BLOCK)
+                i = 0
+            self._noise_i = i + 1
+            return Observation(v + self._noise.item(i), v, self._sensordata.item(self._adr_pos))
+        return Observation(v, v, self._sensordata.item(self._adr_pos))
+
+    # -- cheap truth for the runner ------------------------------------------------------
+
+    @property
+    def time_s(self) -> float:
+        """Simulated time, s."""
+        return self.data.time
+
+    def pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """Chassis position (x, y, z) in m and orientation quaternion (w, x, y, z), copies."""
+        p = self.pose_view
+        return p[:3].copy(), p[3:].copy()
+
+    def roll_pitch_rad(self) -> tuple[float, float]:
+        """Chassis roll (left side up +) and pitch (nose up +) now, rad."""
+        x = self._xmat
+        b = self._chassis_id * 9
+        # body x axis = column 0 of R: its z component R[2,0] is sin(pitch)
+        return (math.atan2(x.item(b + 7), x.item(b + 8)),
+                math.asin(max(-1.0, min(1.0, x.item(b + 6)))))
+
+    def grade_under_robot(self) -> float:
+        """Profile grade at the chassis x (the ground truth the controller does not see)."""
+        return self.profile.grade_at(self._sensordata.item(self._adr_pos))
+
+    def pitch_error_rad(self) -> float:
+        """Chassis pitch minus atan(grade under the robot), rad."""
+        return self.roll_pitch_rad()[1] - math.atan(self.grade_under_robot())
+
+    def lateral_m(self) -> float:
+        """Chassis y (lateral drift from the start line), m."""
+        return self._sensordata.item(self._adr_pos + 1)
+
+    def wheel_speeds_rad_s(self) -> list[float]:
+        """Wheel joint velocities fl, fr, rl, rr, rad/s."""
+        return [self._sensordata.item(a) for a in self._adr_wheels]
+
+    # -- model facts -----------------------------------------------------------------------
+
+    def rolling_loss_n(self, speed_mps: float) -> float:
+        """Longitudinal force the wheel damping costs at ``speed_mps`` (rolling without slip)."""
+        r = self.wheel_radius_m
+        return 4.0 * self.wheel_damping_nms * (speed_mps / r) / r
+
+    def check_feasible(self, profile: GradeProfile | None = None,
+                       speed_mps: float = NOMINAL_SPEED_MPS) -> None:
+        """Raise ValueError if ``profile`` (default: this plant's) has a grade the motors
+        cannot hold at ``speed_mps`` with the actual (payload-included) mass."""
+        check_feasible(profile if profile is not None else self.profile, self.total_mass_kg,
+                       self.u_max, self.rolling_loss_n(speed_mps), self.g)
+
+    # -- faults -----------------------------------------------------------------------------
+
+    def _next_noise(self) -> float:
+        if self.velocity_noise_std == 0.0:
+            return 0.0
+        return float(self._rng.normal(0.0, self.velocity_noise_std))
+
+    def _warning_counts(self) -> list[int]:
+        return [int(self.data.warning[w].number) for w, _ in _WARNINGS]
+
+    def _warning_cause(self) -> str:
+        counts = self._warning_counts()
+        causes = [text for (_, text), n, n0 in zip(_WARNINGS, counts, self._warn_counts)
+                  if n > n0]
+        self._warn_counts = counts
+        return "; ".join(causes) or "MuJoCo reset the simulation (state became invalid)"
+
+    def _fault(self, cause: str, before: bool = False) -> None:
+        # time from the step count: after MuJoCo's own reset data.time is back at 0
+        k = self.steps + (1 if before else 0)
+        t = self.steps * self.dt_s
+        raise PlantFault(f"rover: step {k}, t = {t:.3f} s: {cause}")

@@ -1,0 +1,469 @@
+"""Procedural terrain from a grade profile, and the MuJoCo world the rover drives in.
+
+A scenario gives the terrain as a :class:`GradeProfile`: a list of ``(length_m, grade)``
+segments along the horizontal x axis (grade = dz/dx), with optional linear blends of
+``transition_m`` centred on each boundary.  :func:`rolling_profile` draws a seeded random
+profile of the same type.  The height is the exact integral of the blended grade, so z(x)
+is C1.  The terrain is constant across y; it extends ``RUN_IN_M`` behind x = 0 and
+``RUN_OFF_M`` beyond the last segment, both at the neighbouring segment's grade.
+
+Where the terrain is built: :func:`build_arena` (the ground alone) and :func:`build_world`
+(ground + rover + payload + options), two kinds of ground:
+
+``segments`` (default)
+    Thin tilted boxes laid end to end whose top faces follow the profile: one box per
+    constant-grade stretch (never split: a seam kicks), several short chords through each
+    blend.  The grade under the robot is the profile's grade exactly; use it for the paper
+    cases and any test that compares against the profile.
+``heightfield``
+    A MuJoCo ``hfield`` sampled from the profile every ``hfield_dx_m`` (0.05 m), plus optional
+    seeded roughness of standard deviation ``roughness_m``.  Use it for rough terrain and
+    when a single terrain mesh is wanted; the grade is the profile's only to sampling
+    accuracy, and a sphere rolling over the facets picks up a little vertical jitter.
+
+Measured figures (``tools/measure_terrain.py``, mujoco 4.0.1, timestep 2 ms): the rover under
+a speed P-loop + grade feed-forward at ~4.1 m/s over 30 m flat, 40 m at +10 %, 40 m at
+-10 %, 20 m flat, blends of 2 m.  Grade = tan(chassis pitch) against the profile over the
+constant part of each stretch (0.5 m clear of the blends, first 2 s skipped); jitter = chassis
+height above the terrain and vertical velocity on the flat run-in.
+
+============================  =====================  =====================  =======================
+figure                        segments               heightfield            heightfield, rough 5 mm
+============================  =====================  =====================  =======================
+grade error, mean |.|         <= 3.3e-5              <= 2.2e-5              <= 1.6e-3
+grade error, max |.|          4.8e-4                 3.1e-4                 4.5e-2
+height jitter, std / p-p      1e-9 / 9e-9 m          3.8e-5 / 2.1e-4 m      3.3e-3 / 2.6e-2 m
+vertical velocity std / p-p   5e-9 / 3.5e-8 m/s      5.9e-3 / 4.1e-2 m/s    0.10 / 0.84 m/s
+lateral drift over 130 m      1e-10 m                1.0e-2 m               0.64 m (max 1.3 m)
+max |roll|                    2e-11 deg              0.02 deg               2.3 deg
+us per mj_step / plant step   9.8-10.5 / 10.8-11.5   24-25 / 25-25.5        27 / 28
+============================  =====================  =====================  =======================
+
+On ``segments`` the rover is symmetric to rounding: over 300 m of 15 % grade drift stays
+below 1e-13 m.  On ``heightfield`` the facet contacts give small yaw kicks: 0.1-0.4 m of
+drift over 300 m (velocity noise 0.02 m/s, 0-20 kg payload), still within 0.5 m.  With
+roughness the drift is a random walk (no heading loop): keep rough runs short or close a
+heading loop.  A seam between two collinear boxes kicked the chassis by 2 cm/s vertically,
+hence one box per constant stretch.  The plant's own overhead is ~1 us per step (the
+heightfield's narrow phase makes its mj_step 2.5x dearer).
+"""
+
+from __future__ import annotations
+
+import math
+from bisect import bisect_right
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from dm_control import mjcf
+
+#: terrain behind x = 0, at the first segment's grade (the robot starts at x = 0.5 m)
+RUN_IN_M = 5.0
+#: terrain beyond the last segment, at the last segment's grade, so the robot never falls off
+RUN_OFF_M = 20.0
+#: half width of the ground across y
+HALF_WIDTH_M = 5.0
+#: size of the roughness bumps on ``heightfield`` terrain (grid spacing of the random heights)
+ROUGHNESS_CELL_M = 0.25
+#: longest chord through a blend on ``segments`` terrain; sag <= |dgrade| x 0.25^2 / (8 T)
+MAX_CHORD_M = 0.25
+#: half thickness of the ground boxes
+BOX_HALF_THICKNESS_M = 0.1
+#: where the rover starts, and the gap between its wheels and the ground at the start
+START_X_M = 0.5
+START_CLEARANCE_M = 0.005
+
+KINDS = ("segments", "heightfield")
+DEFAULT_ROBOT_XML = Path(__file__).resolve().parent.parent / "models" / "rover.xml"
+
+
+@dataclass
+class GradeProfile:
+    """Grade z'(x) as constant-grade segments with linear blends between them.
+
+    Parameters
+    ----------
+    segments : list of (length_m, grade)
+        ``length_m`` is the horizontal x extent (> 0), ``grade`` = dz/dx as a fraction
+        (0.10 = 10 %).  The first segment starts at x = 0; a flat run-in, if wanted, is the
+        scenario's first segment.
+    transition_m : float
+        Length over which the grade blends linearly from one segment's grade to the next,
+        centred on the boundary; 0 = sharp corners.  It must fit: at most the length of every
+        interior segment and twice that of the first and last.
+
+    The validated values are cached at construction: build a new profile rather than
+    editing one.
+    """
+
+    segments: list[tuple[float, float]]
+    transition_m: float = 0.0
+    _starts: np.ndarray = field(init=False, repr=False, compare=False)
+    _grades: np.ndarray = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        if len(self.segments) == 0:
+            raise ValueError("terrain.segments must list at least one (length_m, grade) pair")
+        lengths, grades = [], []
+        for i, seg in enumerate(self.segments):
+            try:
+                length_m, grade = (float(v) for v in seg)
+            except (TypeError, ValueError):
+                raise ValueError(
+                    f"terrain.segments[{i}] = {seg!r} must be a (length_m, grade) pair of numbers"
+                ) from None
+            if not (math.isfinite(length_m) and length_m > 0.0):
+                raise ValueError(f"terrain.segments[{i}].length_m = {length_m} must be > 0")
+            if not math.isfinite(grade):
+                raise ValueError(f"terrain.segments[{i}].grade = {grade} must be finite")
+            lengths.append(length_m)
+            grades.append(grade)
+        t = float(self.transition_m)
+        if not (math.isfinite(t) and t >= 0.0):
+            raise ValueError(f"terrain.transition_m = {self.transition_m} must be >= 0")
+        n = len(lengths)
+        for i, length_m in enumerate(lengths):
+            # each boundary's blend takes t/2 from both neighbours; blends must not overlap
+            blends = (i > 0) + (i < n - 1)
+            if 0.5 * t * blends > length_m + 1e-12:
+                raise ValueError(
+                    f"terrain.transition_m = {t} does not fit terrain.segments[{i}].length_m "
+                    f"= {length_m} (the blends at its ends would overlap)"
+                )
+        self.segments = list(zip(lengths, grades))
+        self.transition_m = t
+        self._starts = np.concatenate([[0.0], np.cumsum(lengths)[:-1]])
+        self._grades = np.asarray(grades)
+        self._length = float(np.sum(lengths))
+        # grade steps at the interior boundaries; the height is g0 x + sum dg_j R(x - b_j)
+        self._b = self._starts[1:].copy()
+        self._dg = np.diff(self._grades)
+        # plain-Python copies for the scalar fast path (one call per physics step)
+        self._starts_list = self._starts.tolist()
+        self._grades_list = self._grades.tolist()
+
+    # -- geometry -------------------------------------------------------------------------
+
+    @property
+    def boundaries_m(self) -> np.ndarray:
+        """x of each segment's start (the first is 0), m."""
+        return self._starts.copy()
+
+    @property
+    def total_length_m(self) -> float:
+        """Horizontal length of all segments, m."""
+        return self._length
+
+    @property
+    def grades(self) -> np.ndarray:
+        """Each segment's constant grade."""
+        return self._grades.copy()
+
+    def segment_at(self, x_m):
+        """Index of the segment containing ``x_m`` (0 before the start, last beyond the end).
+
+        Accepts a scalar (returns int) or an array (returns an int array).
+        """
+        if isinstance(x_m, (float, int)):
+            i = bisect_right(self._starts_list, x_m) - 1
+            return min(max(i, 0), len(self._starts_list) - 1)
+        i = np.searchsorted(self._starts, np.asarray(x_m, dtype=float), side="right") - 1
+        return np.clip(i, 0, len(self._starts) - 1)
+
+    def grade_at(self, x_m):
+        """Grade dz/dx at ``x_m`` (scalar -> float, array -> array), blends included."""
+        if isinstance(x_m, (float, int)):
+            return self._grade_scalar(float(x_m))
+        x = np.asarray(x_m, dtype=float)
+        g = np.full(x.shape, self._grades[0])
+        t = self.transition_m
+        for b, dg in zip(self._b, self._dg):
+            if t > 0.0:
+                g += dg * np.clip((x - b) / t + 0.5, 0.0, 1.0)
+            else:
+                g += dg * (x >= b)
+        return float(g) if g.ndim == 0 else g
+
+    def height_at(self, x_m):
+        """Height z(x) with z(0) = 0: the exact integral of :meth:`grade_at`."""
+        scalar = np.ndim(x_m) == 0
+        x = np.asarray(x_m, dtype=float)
+        z = self._grades[0] * x
+        t = self.transition_m
+        for b, dg in zip(self._b, self._dg):
+            u = x - b
+            if t > 0.0:
+                # integral of the unit ramp from -t/2 to t/2: 0, then (u + t/2)^2 / 2t, then u
+                r = np.where(u <= -0.5 * t, 0.0,
+                             np.where(u >= 0.5 * t, u, (u + 0.5 * t) ** 2 / (2.0 * t)))
+            else:
+                r = np.maximum(u, 0.0)
+            z = z + dg * r
+        return float(z) if scalar else z
+
+    def _grade_scalar(self, x: float) -> float:
+        # bisect + at most one blend: a few hundred ns, cheap enough for every physics step
+        s, g = self._starts_list, self._grades_list
+        i = min(max(bisect_right(s, x) - 1, 0), len(s) - 1)
+        h = 0.5 * self.transition_m
+        if h > 0.0:
+            if i > 0 and x - s[i] < h:
+                return g[i - 1] + (g[i] - g[i - 1]) * ((x - s[i]) / (2.0 * h) + 0.5)
+            if i + 1 < len(s) and s[i + 1] - x < h:
+                return g[i] + (g[i + 1] - g[i]) * ((x - s[i + 1]) / (2.0 * h) + 0.5)
+        return g[i]
+
+    def constant_stretches_m(self, margin_m: float = 0.0) -> list[tuple[float, float]]:
+        """(x_start, x_end) of each segment's constant-grade part, shrunk by ``margin_m``."""
+        h = 0.5 * self.transition_m
+        out = []
+        n = len(self._starts_list)
+        for i, (x0, (length_m, _)) in enumerate(zip(self._starts_list, self.segments)):
+            lo = x0 + (h if i > 0 else 0.0) + margin_m
+            hi = x0 + length_m - (h if i < n - 1 else 0.0) - margin_m
+            out.append((lo, hi))
+        return out
+
+
+def rolling_profile(
+    seed: int,
+    length_m: float,
+    max_grade: float,
+    *,
+    run_in_m: float = 10.0,
+    min_segment_m: float = 15.0,
+    max_segment_m: float = 40.0,
+) -> GradeProfile:
+    """A seeded random rolling terrain: random grades in ±``max_grade``, blended smoothly.
+
+    A flat run-in of ``run_in_m`` is followed by segments of random length in
+    [``min_segment_m``, ``max_segment_m``] with grades uniform in ±``max_grade``, blended
+    over ``min_segment_m`` so the grade is continuous and piecewise linear (rolling hills,
+    never a corner).  Every blended grade lies between two segment grades, so
+    |grade| <= ``max_grade`` everywhere.
+
+    Returns
+    -------
+    GradeProfile
+        Its segments are the metric phases of a rolling scenario.
+    """
+    if not (math.isfinite(length_m) and length_m > 0.0):
+        raise ValueError(f"terrain.length_m = {length_m} must be > 0")
+    if not (math.isfinite(max_grade) and max_grade >= 0.0):
+        raise ValueError(f"terrain.max_grade = {max_grade} must be >= 0")
+    if not (0.0 < min_segment_m <= max_segment_m):
+        raise ValueError(
+            f"terrain.min_segment_m = {min_segment_m} must be > 0 and <= terrain.max_segment_m"
+        )
+    if run_in_m < 0.5 * min_segment_m:
+        raise ValueError(
+            f"terrain.run_in_m = {run_in_m} must be >= min_segment_m / 2 = {0.5 * min_segment_m}"
+        )
+    rng = np.random.default_rng(seed)
+    segments = [(float(run_in_m), 0.0)]
+    x = run_in_m
+    while x < length_m:
+        seg = float(rng.uniform(min_segment_m, max_segment_m))
+        grade = float(rng.uniform(-max_grade, max_grade))
+        if length_m - (x + seg) < 0.5 * min_segment_m:
+            seg = max(length_m - x, 0.5 * min_segment_m)  # no sliver at the end
+        segments.append((seg, grade))
+        x += seg
+    return GradeProfile(segments=segments, transition_m=float(min_segment_m))
+
+
+# -- MJCF ---------------------------------------------------------------------------------
+
+
+def _terrain_span_m(profile: GradeProfile) -> tuple[float, float]:
+    return -RUN_IN_M, profile.total_length_m + RUN_OFF_M
+
+
+def _surface_knots_m(profile: GradeProfile) -> np.ndarray:
+    """x of the corners of the piecewise-linear surface laid by ``segments`` terrain."""
+    x_lo, x_hi = _terrain_span_m(profile)
+    t = profile.transition_m
+    knots = [x_lo, x_hi]
+    for b in profile.boundaries_m[1:]:
+        if t > 0.0:
+            n = max(4, math.ceil(t / MAX_CHORD_M))
+            knots.extend(np.linspace(b - 0.5 * t, b + 0.5 * t, n + 1).tolist())
+        else:
+            knots.append(float(b))
+    # one box per constant stretch, however long: a seam between two collinear boxes gives
+    # a sphere rolling over it a measurable kick (~2 cm/s vertical at 4 m/s)
+    return np.unique(np.asarray(knots))
+
+
+def _add_ground_style(arena: mjcf.RootElement) -> mjcf.Element:
+    arena.asset.add("texture", name="skybox", type="skybox", builtin="gradient",
+                    rgb1=[0.4, 0.6, 0.8], rgb2=[0.0, 0.0, 0.0], width=256, height=256)
+    grid = arena.asset.add("texture", name="grid", type="2d", builtin="checker",
+                           rgb1=[0.35, 0.4, 0.3], rgb2=[0.45, 0.5, 0.4], width=256, height=256)
+    arena.worldbody.add("light", name="sun", pos=[0, 0, 50], dir=[0.3, 0.2, -1],
+                        directional=True, castshadow=False)
+    return arena.asset.add("material", name="ground", texture=grid, texrepeat=[1, 1],
+                           texuniform=True)
+
+
+def build_arena(
+    profile: GradeProfile,
+    kind: str = "segments",
+    seed: int = 0,
+    *,
+    roughness_m: float = 0.0,
+    hfield_dx_m: float = 0.05,
+    friction: float = 1.0,
+) -> mjcf.RootElement:
+    """The ground alone: tilted boxes (``segments``) or a heightfield (``heightfield``).
+
+    Parameters
+    ----------
+    profile : GradeProfile
+    kind : {"segments", "heightfield"}
+    seed : int
+        Seeds the heightfield roughness.
+    roughness_m : float
+        Standard deviation of seeded random bumps (about ``ROUGHNESS_CELL_M`` across) added
+        to the heightfield; ``heightfield`` only.
+    hfield_dx_m : float
+        Heightfield sample spacing along x.
+    friction : float
+        Sliding friction of the ground geoms.
+
+    Returns
+    -------
+    dm_control.mjcf.RootElement
+        With a light and a skybox; the timestep is the caller's (see :func:`build_world`).
+    """
+    if kind not in KINDS:
+        raise ValueError(f"terrain.kind = {kind!r} is unknown; allowed: {', '.join(KINDS)}")
+    if not (math.isfinite(roughness_m) and roughness_m >= 0.0):
+        raise ValueError(f"terrain.roughness_m = {roughness_m} must be >= 0")
+    if roughness_m > 0.0 and kind != "heightfield":
+        raise ValueError("terrain.roughness_m needs terrain.kind = 'heightfield'")
+    arena = mjcf.RootElement(model="arena")
+    arena.compiler.angle = "radian"
+    material = _add_ground_style(arena)
+    fr = [friction, 0.005, 0.0001]
+
+    if kind == "segments":
+        x = _surface_knots_m(profile)
+        z = profile.height_at(x)
+        for i, (x0, x1, z0, z1) in enumerate(zip(x[:-1], x[1:], z[:-1], z[1:])):
+            theta = math.atan2(z1 - z0, x1 - x0)
+            half_len = 0.5 * math.hypot(x1 - x0, z1 - z0)
+            h = BOX_HALF_THICKNESS_M
+            # top face centred on the chord's midpoint: move down along the box normal
+            cx = 0.5 * (x0 + x1) + h * math.sin(theta)
+            cz = 0.5 * (z0 + z1) - h * math.cos(theta)
+            arena.worldbody.add(
+                "geom", name=f"ground_{i}", type="box", size=[half_len, HALF_WIDTH_M, h],
+                pos=[cx, 0.0, cz], quat=[math.cos(0.5 * theta), 0.0, -math.sin(0.5 * theta), 0.0],
+                material=material, friction=fr,
+            )
+        return arena
+
+    # heightfield: columns along x, rows along y, MuJoCo scales values in [0, 1] by size[2]
+    x_lo, x_hi = _terrain_span_m(profile)
+    ncol = math.ceil((x_hi - x_lo) / hfield_dx_m) + 1
+    xs = np.linspace(x_lo, x_hi, ncol)
+    # a profile constant across y needs two rows; roughness needs lateral resolution too
+    nrow = 2 if roughness_m == 0.0 else math.ceil(2 * HALF_WIDTH_M / ROUGHNESS_CELL_M) + 1
+    z = np.tile(profile.height_at(xs), (nrow, 1))
+    if roughness_m > 0.0:
+        # independent bumps on a square grid of ROUGHNESS_CELL_M, linear between grid points
+        # along x: bumps about that size in both directions, no single-sample spikes
+        rng = np.random.default_rng(seed)
+        x_coarse = np.arange(x_lo, x_hi + ROUGHNESS_CELL_M, ROUGHNESS_CELL_M)
+        coarse = rng.standard_normal((nrow, x_coarse.size))
+        bumps = np.stack([np.interp(xs, x_coarse, row) for row in coarse])
+        z = z + bumps * (roughness_m / max(bumps.std(), 1e-12))
+    z_min, z_max = float(z.min()), float(z.max())
+    z_range = max(z_max - z_min, 1e-3)
+    arena.asset.add(
+        "hfield", name="terrain", nrow=nrow, ncol=ncol,
+        size=[0.5 * (x_hi - x_lo), HALF_WIDTH_M, z_range, 0.5],
+        elevation=((z - z_min) / z_range).ravel().tolist(),
+    )
+    arena.worldbody.add("geom", name="ground", type="hfield", hfield="terrain",
+                        pos=[0.5 * (x_lo + x_hi), 0.0, z_min], material=material, friction=fr)
+    return arena
+
+
+def build_world(
+    profile: GradeProfile,
+    kind: str = "segments",
+    seed: int = 0,
+    timestep_s: float = 0.002,
+    payload_kg: float = 0.0,
+    robot_xml: str | Path = DEFAULT_ROBOT_XML,
+    *,
+    roughness_m: float = 0.0,
+    friction: float = 1.0,
+) -> mjcf.RootElement:
+    """Arena + rover (free joint) resting at x = ``START_X_M``, pitched to the local grade.
+
+    Parameters
+    ----------
+    profile, kind, seed, roughness_m
+        See :func:`build_arena`.
+    timestep_s : float
+        Physics step.
+    payload_kg : float
+        Extra mass rigidly fixed at the chassis centre (unknown to the controller);
+        0 adds no body.
+    robot_xml : path
+        The rover MJCF (no free joint; its chassis body is ``chassis``).
+    friction : float
+        Sliding friction of ground and wheels (MuJoCo takes the larger of the two, so both
+        are set).
+
+    Returns
+    -------
+    dm_control.mjcf.RootElement
+        The robot's names carry the prefix ``rover/`` (e.g. ``rover/forward_vel``).
+    """
+    if not (math.isfinite(payload_kg) and payload_kg >= 0.0):
+        raise ValueError(f"payload_kg = {payload_kg} must be >= 0")
+    if not (math.isfinite(timestep_s) and timestep_s > 0.0):
+        raise ValueError(f"timestep_s = {timestep_s} must be > 0")
+    if not (math.isfinite(friction) and friction > 0.0):
+        raise ValueError(f"friction = {friction} must be > 0")
+    arena = build_arena(profile, kind, seed, roughness_m=roughness_m, friction=friction)
+    arena.option.timestep = timestep_s
+    # elliptic cone + high impratio: the soft contact's creep under traction stays tiny
+    arena.option.cone = "elliptic"
+    arena.option.impratio = 10
+
+    robot = mjcf.from_path(str(robot_xml))
+    robot.model = "rover"
+    chassis = robot.find("body", "chassis")
+    if payload_kg > 0.0:
+        payload = chassis.add("body", name="payload")
+        payload.add("geom", name="payload", type="box", size=[0.1, 0.1, 0.03], mass=payload_kg,
+                    contype=0, conaffinity=0, group=2, rgba=[0.2, 0.4, 0.9, 1])
+    wheels = _wheel_contact_geoms(robot)
+    for geom in wheels:
+        geom.friction = [friction, 0.005, 0.0001]
+
+    size = wheels[0].size if wheels[0].size is not None else wheels[0].dclass.geom.size
+    r = float(size[0])
+    theta = math.atan(profile.grade_at(START_X_M))
+    # wheels (spheres of radius r around the axles, at chassis height) clear the local plane
+    z0 = profile.height_at(START_X_M) + (r + START_CLEARANCE_M) / math.cos(theta)
+    frame = arena.attach(robot)
+    frame.pos = [START_X_M, 0.0, z0]
+    frame.quat = [math.cos(0.5 * theta), 0.0, -math.sin(0.5 * theta), 0.0]
+    frame.add("freejoint", name="root")
+    return arena
+
+
+def _wheel_contact_geoms(robot: mjcf.RootElement) -> list:
+    """The geoms of class ``wheel_contact``: the spheres the wheels touch the ground with."""
+    geoms = [g for g in robot.find_all("geom")
+             if g.dclass is not None and g.dclass.dclass == "wheel_contact"]
+    if not geoms:
+        raise ValueError("robot_xml has no geom of class 'wheel_contact' (the wheel spheres)")
+    return geoms
