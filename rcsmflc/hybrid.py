@@ -35,11 +35,16 @@ class Hybrid:
         Sample period and force limits of the plant.
     derivative_filter_s : float
         Low-pass time constant of the error rate used by Kd, s.
+    speed_filter_s : float
+        First-order low-pass on the measured speed seen by the PD term, s (0 = none).  With
+        sensor noise the P term would otherwise pass ``m Kp sigma_v`` of white force noise
+        to the motors at every physics step (chattering); the filter's lag is far below the
+        loop's ``1/Kp``.  The adaptive term sees the raw reading (it averages over events).
     """
 
     def __init__(self, adaptive: Controller, mass_kg: float, reflected_inertia_kg: float,
                  kp: float, kd: float, dt_s: float, u_min: float, u_max: float,
-                 derivative_filter_s: float = 0.05) -> None:
+                 derivative_filter_s: float = 0.05, speed_filter_s: float = 0.0) -> None:
         self.adaptive = adaptive
         self.m_eff_kg = mass_kg + reflected_inertia_kg
         self.kp = kp
@@ -47,6 +52,8 @@ class Hybrid:
         self.u_min = u_min
         self.u_max = u_max
         self._de = Differentiator(dt_s, derivative_filter_s)
+        self._alpha_v = 1.0 if speed_filter_s <= 0 else dt_s / (speed_filter_s + dt_s)
+        self._v_f = float("nan")
         self.f_ff_n = self.f_pd_n = self.f_rc_n = self.f_n = 0.0
         self.saturation = 0
         self.held_nonfinite = 0
@@ -60,6 +67,10 @@ class Hybrid:
             return self.f_n
         m = self.m_eff_kg
         self.f_ff_n = m * a_d  # + I_R' v^2, zero for constant wheel inertia
+        v_f = self._v_f
+        v_f = v if v_f != v_f else v_f + self._alpha_v * (v - v_f)
+        self._v_f = v_f
+        e = v_f - v_d
         edot = self._de(e) if self.kd else 0.0
         self.f_pd_n = -m * (self.kp * e + self.kd * edot)
         # The feedforward carries dv_d/dt, so the adaptive term sees a fixed set-point.

@@ -55,7 +55,7 @@ def build_hybrid(scn: Scenario, plant: RoverPlant) -> Hybrid:
                                 plant.u_max, where)
     h = scn.hybrid
     return Hybrid(adaptive, plant.nominal_mass_kg, plant.reflected_inertia_kg, h.kp, h.kd,
-                  plant.dt_s, plant.u_min, plant.u_max, h.derivative_filter_s)
+                  plant.dt_s, plant.u_min, plant.u_max, h.derivative_filter_s, h.speed_filter_s)
 
 
 def run_rover(scn: Scenario, progress=None) -> RunResult:

@@ -134,15 +134,19 @@ class NoiseSection:
 
 @dataclass
 class HybridSection:
-    """Gains of the hybrid structure, eqs. (52)-(55): Kp (1/s) and Kd (dimensionless)."""
+    """Gains of the hybrid structure, eqs. (52)-(55): Kp (1/s) and Kd (dimensionless), and the
+    low-pass time constants (s) on the error rate (Kd) and on the speed the PD term sees."""
 
     kp: float = 4.0
     kd: float = 0.0
     derivative_filter_s: float = 0.05
+    speed_filter_s: float = 0.02
 
     def validate(self) -> None:
         require(self.kp > 0, "kp", "must be > 0")
         require(self.kd >= 0, "kd", "must be >= 0")
+        require(self.speed_filter_s >= 0, "speed_filter_s", "must be >= 0")
+        require(self.derivative_filter_s >= 0, "derivative_filter_s", "must be >= 0")
 
 
 @dataclass
