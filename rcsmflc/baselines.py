@@ -170,6 +170,8 @@ class _SlidingBase(Controller):
             s = e
             u_hat = yd_rate
         f_hat = -p.f_a0 * y - p.f_a1 * ydot
+        if s != s:  # overflow of finite but absurd inputs (inf - inf): the base class holds
+            return s
         return (-f_hat + p.g_gain * (u_hat + self._switching(s, e, edot))) / p.b_hat
 
     def _switching(self, s: float, e: float, edot: float) -> float:

@@ -13,7 +13,8 @@ treat them alike: ``mode`` (+1 increase, -1 decrease, 0 for laws without one), `
 ``universe_lo``/``universe_hi`` (NaN where not applicable), ``events`` and ``crossings``.
 
 A non-finite measurement never reaches the plant: :meth:`Controller.update` holds the last
-output, counts the sample in ``held_nonfinite`` and the runner reports it.
+output, counts the sample in ``held_nonfinite`` and the runner reports it (the JSON's
+``held_nonfinite_measurements``); so does a NaN produced inside a law by overflow.
 """
 
 from __future__ import annotations
@@ -69,8 +70,11 @@ class Controller:
             self.held_nonfinite += 1
             return self.u
         u = self._update(y, y_d, yd_rate, saturation)
-        if u != u or u in (math.inf, -math.inf):
-            raise FloatingPointError(f"controller {self.name} produced a non-finite output")
+        if u != u:
+            # Finite but absurd inputs can overflow inside a law (inf - inf): hold, count it.
+            self.held_nonfinite += 1
+            return self.u
+        # +-inf (an overflowing demand) saturates like any other demand past the limits.
         self.u = u = self.u_max if u > self.u_max else (self.u_min if u < self.u_min else u)
         return u
 

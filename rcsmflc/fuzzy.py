@@ -98,6 +98,8 @@ def membership_degrees(
     The first and last subsets are shoulders: beyond their centres the degree stays 1, so
     a value outside the universe fires the outermost rule instead of none.
     """
+    if x != x:
+        raise ValueError("fuzzy input is NaN")
     c0 = lo + 0.5 * delta
     cn = c0 + (n - 1) * delta
     if x <= c0:
@@ -108,7 +110,7 @@ def membership_degrees(
         # Only the two subsets around x fire; position within the cell gives both degrees.
         pos = (x - c0) / delta
         i = min(int(pos), n - 2)
-        w = pos - i
+        w = min(max(pos - i, 0.0), 1.0)  # rounding at the last centre must not leave [0, 1]
         mu = [0.0] * n
         mu[i] = 1.0 - w
         mu[i + 1] = w
@@ -172,10 +174,18 @@ def infer_shift(
         cn = c0 + (n - 1) * delta
         x = c0 if u <= c0 else (cn if u >= cn else u)
         pos = (x - c0) / delta
-        i = min(int(pos), n - 2)
+        # Clamps as conditional expressions, not min()/max(): same values, but each builtin
+        # call costs ~0.2 us on CPython, which was most of this function's time.
+        m = n - 1
+        i = int(pos)
+        if i > m - 1:
+            i = m - 1
         w = pos - i
-        j_lo = min(max(i + direction, 0), n - 1)
-        j_hi = min(max(i + 1 + direction, 0), n - 1)
+        w = 1.0 if w > 1.0 else w  # rounding at the last centre
+        j_lo = i + direction
+        j_lo = 0 if j_lo < 0 else (m if j_lo > m else j_lo)
+        j_hi = i + 1 + direction
+        j_hi = 0 if j_hi < 0 else (m if j_hi > m else j_hi)
         return (1.0 - w) * (c0 + j_lo * delta) + w * (c0 + j_hi * delta)
     centres = tuple(c0 + i * delta for i in range(n))
     mu = membership_degrees(u, lo, delta, n, shape, sigma_factor)
