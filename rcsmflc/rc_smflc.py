@@ -37,8 +37,11 @@ as a named parameter of :class:`RCParams`:
     with plant lag the values at a crossing straddle u* only approximately;
 ``track_setpoint``
     on a moving set-point (``yd_rate != 0``) u moves the way the set-point moves and the
-    law adapts its rate: a growing lag re-expands, a crossing or growing lead shrinks
-    delta; reversing on ``e * edot > 0`` there would be wrong (SPEC §1.2);
+    law adapts its rate: behind the set-point delta grows, ahead of it delta shrinks;
+    reversing on ``e * edot > 0`` there would be wrong (SPEC §1.2);
+``track_lead_events``
+    the tracking rule judges the error this many events ahead (``e + T edot``), because
+    acting on the present error makes the rate overshoot by the plant lag;
 ``anti_windup``
     while the actuator is saturated in the current direction, u is held, not pushed on.
 """
@@ -94,7 +97,7 @@ class RCParams:
         ``initial_width_frac`` of the actuator range around ``u0`` (robust law).
     event_period_s, edot_filter_s, noise_sigmas, refractory_events, expand_after_events,
     expand_factor, progress_ratio, bracket_margin, anti_windup, track_setpoint,
-    initial_width_frac,
+    track_lead_events, initial_width_frac,
     min_delta_frac :
         The robust law's remedies (see the module docstring).  ``min_delta_frac`` is the
         floor of delta as a fraction of the actuator range, so the law never freezes.
@@ -117,6 +120,7 @@ class RCParams:
     bracket_margin: float = 0.5
     anti_windup: bool = True
     track_setpoint: bool = True
+    track_lead_events: float = 3.0
     initial_width_frac: float = 0.1
     min_delta_frac: float = 1e-4
 
@@ -134,6 +138,7 @@ class RCParams:
         require(self.expand_factor >= 1, "expand_factor", "must be >= 1")
         require(0 < self.progress_ratio <= 1, "progress_ratio", "must be in (0, 1]")
         require(self.bracket_margin >= 0, "bracket_margin", "must be >= 0")
+        require(self.track_lead_events >= 0, "track_lead_events", "must be >= 0")
         require(0 < self.initial_width_frac <= 1, "initial_width_frac", "must be in (0, 1]")
         require(0 < self.min_delta_frac < 1, "min_delta_frac", "must be in (0, 1)")
 
@@ -274,7 +279,11 @@ class RCSMFLC(_RCBase):
             return self._step(saturation)
 
         crossed = ebar * ebar_prev < 0
-        if crossed:
+        tracking = p.track_setpoint and rate_d != 0.0
+        if crossed and tracking:
+            # On a moving set-point u* moves too: bisecting toward a past u* would stall u.
+            self.crossings += 1
+        elif crossed:
             # A bracket never narrower than the step that produced the crossing: with u pinned
             # at a universe edge both values coincide and the paper's bisection degenerates.
             self._narrow(self._u_side[-side], self.u, p.bracket_margin,
@@ -293,8 +302,8 @@ class RCSMFLC(_RCBase):
         if abs(ebar) > thr_e and abs(rate) > thr_rate:
             s_sign = 1 if ebar * rate > 0 else -1
 
-        if p.track_setpoint and rate_d != 0.0:
-            self._track(1 if rate_d > 0 else -1, side, ebar, ebar_prev, crossed, thr_e)
+        if tracking:
+            self._track(1 if rate_d > 0 else -1, ebar, ebar_prev, thr_e)
             return self._step(saturation)
 
         if self._refractory > 0:
@@ -313,23 +322,27 @@ class RCSMFLC(_RCBase):
                 self._expand()
         return self._step(saturation)
 
-    def _track(self, d: int, side: int, ebar: float, ebar_prev: float, crossed: bool,
-               thr_e: float) -> None:
+    def _track(self, d: int, ebar: float, ebar_prev: float, thr_e: float) -> None:
         """Moving set-point: the direction is the set-point's (eq. 46 takes b_hat = 1 > 0),
         and the law adapts the *rate* of u instead of reversing.
 
         Reversing on ``e * edot > 0`` is wrong here (SPEC §1.2): a growing lag means u moves
-        too slowly, a growing lead that it moves too fast.  Lagging without progress
-        re-expands (faster), a growing lead shrinks delta (slower), by ``expand_factor``.
+        too slowly, a growing lead that it moves too fast.  Behind the set-point (judged one
+        plant lag ahead) delta grows by ``expand_factor`` (faster), ahead of it delta shrinks
+        by the same factor (slower); no bisection, since u* moves with the set-point.
         """
         p = self.p
         self.mode = d
         self._refractory = 0
         self._stall = 0
-        growing = abs(ebar) > thr_e and abs(ebar) > p.progress_ratio * abs(ebar_prev)
-        if growing and side == d:
+        # The error one plant lag ahead (sliding variable e + T edot): acting on the present
+        # error alone makes the rate overshoot by the lag and limit-cycle.
+        pred = ebar + p.track_lead_events * (ebar - ebar_prev)
+        if abs(pred) <= thr_e:
+            self._place(self.delta)
+        elif (pred > 0) == (d > 0):  # ahead of the set-point: slower
             self._place(max(self.delta / p.expand_factor, self._min_width / p.n_subsets))
-        elif growing and side == -d:
+        else:  # behind: faster
             self._expand()
 
     def _place(self, delta: float) -> None:
