@@ -1,0 +1,125 @@
+"""Shared fixtures of the controller, fuzzy and CLI tests.
+
+* ``controller_name`` is parametrized over every registered controller
+  (:func:`rcsmflc.controller.names`), ``welding_scenario`` over every built-in scenario whose
+  plant is ``welding`` (read from ``scenarios/`` at collection time).
+* ``cli`` runs :func:`rcsmflc.cli.main` in-process (fast) and returns ``(rc, stdout, stderr)``;
+  ``cli_json`` runs ``rcsmflc run ... --json`` in-process and returns the parsed object.
+* ``run_cli`` runs the real command line in a subprocess (``python -m rcsmflc.cli``).
+* ``scenario_phases`` gives a built-in scenario's phases with their resolved start/end
+  set-points (a phase without ``start`` starts at the previous phase's end, or ``y0``).
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from hypothesis import HealthCheck, Phase, settings
+
+from rcsmflc import cli as cli_module
+from rcsmflc import controller as controllers
+from rcsmflc import scenario as scenarios
+
+REPO = Path(__file__).resolve().parent.parent
+
+# Controller updates are microseconds, but the first call of a test pays imports: no deadline.
+# No "explain" phase: its line tracing of a failing example costs tens of seconds per test.
+_COMMON = dict(deadline=None, suppress_health_check=[HealthCheck.too_slow],
+               phases=[Phase.explicit, Phase.reuse, Phase.generate, Phase.target, Phase.shrink])
+settings.register_profile("rcsmflc", **_COMMON)
+# ``pytest --hypothesis-profile=thorough`` runs 20x more examples.
+settings.register_profile("thorough", max_examples=2000, **_COMMON)
+# ``--hypothesis-profile=fresh``: as a first run on a clean checkout (no example database).
+settings.register_profile("fresh", database=None, **_COMMON)
+settings.load_profile("rcsmflc")
+
+
+def welding_scenario_names() -> list[str]:
+    """Built-in scenarios whose plant is the welding model."""
+    out = []
+    for name, path in scenarios.builtin().items():
+        try:
+            raw, _ = scenarios.load_raw(str(path))
+        except scenarios.ConfigError:
+            out.append(name)  # unreadable: let the test that runs it report the error
+            continue
+        if raw.get("plant", "welding") == "welding":
+            out.append(name)
+    return out
+
+
+def pytest_generate_tests(metafunc: pytest.Metafunc) -> None:
+    if "controller_name" in metafunc.fixturenames:
+        metafunc.parametrize("controller_name", controllers.names())
+    if "welding_scenario" in metafunc.fixturenames:
+        metafunc.parametrize("welding_scenario", welding_scenario_names())
+
+
+@pytest.fixture
+def cli(capsys):
+    """Call ``rcsmflc.cli.main(argv)`` in-process; returns ``(rc, stdout, stderr)``."""
+
+    def call(argv: list[str]) -> tuple[int, str, str]:
+        capsys.readouterr()  # drop anything printed before
+        try:
+            rc = cli_module.main(list(argv))
+        except SystemExit as exc:  # argparse errors exit through SystemExit
+            rc = exc.code if isinstance(exc.code, int) else 1
+        out, err = capsys.readouterr()
+        return rc, out, err
+
+    return call
+
+
+@pytest.fixture
+def cli_json(cli):
+    """``rcsmflc run SCENARIO ARGS... --json`` in-process: asserts exit 0, returns the object."""
+
+    def call(scenario: str, *args: str) -> dict:
+        rc, out, err = cli(["run", scenario, *args, "--json"])
+        assert rc == 0, f"exit {rc}: {err.strip()}"
+        lines = [ln for ln in out.splitlines() if ln.strip()]
+        assert len(lines) == 1, f"--json must print exactly one line, got {len(lines)}"
+        return json.loads(lines[0])
+
+    return call
+
+
+@pytest.fixture
+def run_cli():
+    """Run ``python -m rcsmflc.cli ARGS...`` in a subprocess; returns the CompletedProcess."""
+
+    def call(args: list[str]) -> subprocess.CompletedProcess:
+        return subprocess.run(
+            [sys.executable, "-m", "rcsmflc.cli", *args],
+            capture_output=True, text=True, cwd=REPO, timeout=120,
+        )
+
+    return call
+
+
+@pytest.fixture
+def scenario_phases():
+    """``phases(name)`` -> list of ``(index, name, start, end)`` of a built-in scenario.
+
+    Fails the calling test (not skips) when the scenario is not in ``scenarios/``.
+    """
+
+    def phases(name: str) -> list[tuple[int, str, float, float]]:
+        if name not in scenarios.builtin():
+            pytest.fail(f"scenario {name!r} is missing from scenarios/ "
+                        f"(built-in: {', '.join(scenarios.builtin())})")
+        scn = scenarios.load(name)
+        prev = scn.welding.y0
+        out = []
+        for i, ph in enumerate(scn.phases):
+            start = prev if ph.start is None else ph.start
+            out.append((i, ph.name or f"phase-{i}", float(start), float(ph.end)))
+            prev = ph.end
+        return out
+
+    return phases

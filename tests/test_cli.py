@@ -1,0 +1,259 @@
+"""The command line: exit statuses, one-line errors for every bad input, the welding
+figures, every controller on every welding scenario, and seeded reproducibility.
+
+``rcsmflc run SCENARIO [--controller NAME] [--set KEY=VALUE ...] [--seed N] [--json]``:
+exit 0 when the run completed, 2 for bad input (one line on stderr naming the field, no
+traceback, nothing on stdout), 1 when the run failed.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+
+import pytest
+
+from rcsmflc import controller as controllers
+
+STEP_SCENARIO = "welding-step"
+STEP_SIZE = 50.0  # the welding-step set-point change, 0 -> 50 K/s
+RAMP_SCENARIOS = ["welding-ramp-up", "welding-ramp-down"]
+
+
+def numbers(node, path="$"):
+    """Every number in a JSON tree as ``(path, value)``."""
+    if isinstance(node, bool):
+        return
+    if isinstance(node, (int, float)):
+        yield path, node
+    elif isinstance(node, dict):
+        for k, v in node.items():
+            yield from numbers(v, f"{path}.{k}")
+    elif isinstance(node, list):
+        for i, v in enumerate(node):
+            yield from numbers(v, f"{path}[{i}]")
+
+
+# -- end to end, in a subprocess --------------------------------------------------------------
+def test_subprocess_run_json_exits_0_with_one_json_object(run_cli):
+    """`python -m rcsmflc.cli run welding-step --json` exits 0 and prints one JSON object."""
+    proc = run_cli(["run", STEP_SCENARIO, "--json"])
+    assert proc.returncode == 0, proc.stderr
+    lines = proc.stdout.strip().splitlines()
+    assert len(lines) == 1
+    summary = json.loads(lines[0])
+    assert summary["scenario"] == STEP_SCENARIO
+    assert "Traceback" not in proc.stderr
+
+
+def test_subprocess_run_table_exits_0(run_cli):
+    """`rcsmflc run welding-step` (no --json) exits 0 and prints the per-phase table."""
+    proc = run_cli(["run", STEP_SCENARIO])
+    assert proc.returncode == 0, proc.stderr
+    assert STEP_SCENARIO in proc.stdout and "final|e|" in proc.stdout
+
+
+@pytest.mark.parametrize(
+    "args,field",
+    [
+        (["run", "no-such-scenario"], "scenario"),
+        (["run", STEP_SCENARIO, "--controller", "nope"], "controller.name"),
+        (["run", STEP_SCENARIO, "--set", "controller.n_subsets=1"], "n_subsets"),
+        (["run", STEP_SCENARIO, "--set", "controller.u0=nan"], "controller.u0"),
+        (["run"], "scenario"),  # argparse: missing positional
+    ],
+)
+def test_subprocess_bad_input_exits_2_with_one_line(run_cli, args, field):
+    """Bad input in a real process: exit 2, empty stdout, one stderr line naming the field,
+    no traceback."""
+    proc = run_cli(args)
+    assert proc.returncode == 2, (proc.returncode, proc.stderr)
+    assert proc.stdout == ""
+    assert "Traceback" not in proc.stderr
+    lines = proc.stderr.splitlines()
+    assert len(lines) == 1, proc.stderr
+    assert field in lines[0]
+
+
+def test_list_names_the_builtin_scenarios(cli):
+    """`rcsmflc list` exits 0 and prints one line per built-in scenario, welding-step among them."""
+    from rcsmflc import scenario as scenarios
+
+    rc, out, _ = cli(["list"])
+    assert rc == 0
+    assert len(out.strip().splitlines()) == len(scenarios.builtin())
+    assert any(ln.startswith(STEP_SCENARIO) for ln in out.splitlines())
+
+
+# -- every bad input, in-process ----------------------------------------------------------------
+BAD_SETS = [
+    ("controller.bogus=1", "controller.bogus"),
+    ("welding.bogus=1", "welding.bogus"),
+    ('controller.n_subsets="seven"', "controller.n_subsets"),
+    ("controller.n_subsets=seven", "controller.n_subsets"),
+    ("controller.n_subsets=1", "controller.n_subsets"),
+    ("welding.u_min=20", "welding.u_min"),
+    ("phases.0.duration_s=0", "duration_s"),
+    ("phases.0.duration_s=-2.5", "duration_s"),
+    ("welding.sample_period_s=-1", "welding.sample_period_s"),
+    ("welding.sample_period_s=0", "welding.sample_period_s"),
+    ("controller.u0=nan", "controller.u0"),
+    ("controller.u0=inf", "controller.u0"),
+    ("controller.u0=-inf", "controller.u0"),
+    ("welding.noise_std=-1", "welding.noise_std"),
+    ("controller.shape=square", "controller.shape"),
+    ("controller.pid.kp=nan", "controller.pid.kp"),
+    ("phases.9.end=1", "phases.9"),
+]
+
+
+def assert_bad_input(rc: int, out: str, err: str, field: str) -> None:
+    assert rc == 2, (rc, err)
+    assert out == ""
+    assert "Traceback" not in err
+    lines = err.splitlines()
+    assert len(lines) == 1, err
+    assert field in lines[0], lines[0]
+
+
+@pytest.mark.parametrize("assignment,field", BAD_SETS, ids=[a for a, _ in BAD_SETS])
+def test_bad_set_override_exits_2_naming_the_field(cli, assignment, field):
+    """A bad `--set KEY=VALUE` (unknown key, wrong type, out of range, NaN/inf) exits 2 with
+    one stderr line naming the field and nothing on stdout."""
+    assert_bad_input(*cli(["run", STEP_SCENARIO, "--set", assignment, "--json"]), field)
+
+
+def test_unknown_scenario_exits_2(cli):
+    """An unknown scenario name exits 2 with one line naming `scenario`."""
+    assert_bad_input(*cli(["run", "no-such-scenario", "--json"]), "scenario")
+
+
+def test_unknown_controller_exits_2(cli):
+    """`--controller nope` exits 2 with one line naming `controller.name`."""
+    assert_bad_input(*cli(["run", STEP_SCENARIO, "--controller", "nope", "--json"]),
+                     "controller.name")
+
+
+def test_missing_toml_file_exits_2(cli, tmp_path):
+    """A path to a .toml file that does not exist exits 2 with one line naming it."""
+    path = tmp_path / "absent.toml"
+    rc, out, err = cli(["run", str(path), "--json"])
+    assert_bad_input(rc, out, err, "scenario")
+    assert str(path) in err
+
+
+def test_malformed_toml_file_exits_2(cli, tmp_path):
+    """A file that is not valid TOML exits 2 with one line naming the file."""
+    path = tmp_path / "broken.toml"
+    path.write_text('plant = "welding"\n[welding\nu_min = 0\n', encoding="utf-8")
+    rc, out, err = cli(["run", str(path), "--json"])
+    assert_bad_input(rc, out, err, "scenario")
+    assert str(path) in err
+
+
+def test_unknown_key_in_file_exits_2(cli, tmp_path):
+    """An unknown key in a scenario file exits 2 with one line naming the dotted key."""
+    path = tmp_path / "unknown-key.toml"
+    path.write_text('plant = "welding"\n[welding]\nbogus = 1\n[[phases]]\nend = 5.0\n',
+                    encoding="utf-8")
+    assert_bad_input(*cli(["run", str(path), "--json"]), "welding.bogus")
+
+
+def test_wrong_type_in_file_exits_2(cli, tmp_path):
+    """A string where a number belongs, in a file, exits 2 naming the field."""
+    path = tmp_path / "wrong-type.toml"
+    path.write_text('plant = "welding"\n[welding]\nu_max = "ten"\n[[phases]]\nend = 5.0\n',
+                    encoding="utf-8")
+    assert_bad_input(*cli(["run", str(path), "--json"]), "welding.u_max")
+
+
+def test_bad_seed_exits_2(cli):
+    """`--seed abc` exits 2 with one line naming --seed."""
+    assert_bad_input(*cli(["run", STEP_SCENARIO, "--seed", "abc"]), "--seed")
+
+
+def test_valid_toml_file_path_runs(cli, tmp_path):
+    """A well-formed scenario file given by path runs and exits 0."""
+    path = tmp_path / "mini.toml"
+    path.write_text('plant = "welding"\n[[phases]]\nname = "hold"\nduration_s = 2.0\n'
+                    'start = 10.0\nend = 10.0\n', encoding="utf-8")
+    rc, out, err = cli(["run", str(path), "--json"])
+    assert rc == 0, err
+    assert json.loads(out)["phases"][0]["name"] == "hold"
+
+
+# -- welding figures --------------------------------------------------------------------------
+def test_welding_step_converges_within_1_percent(cli_json, scenario_phases):
+    """welding-step with the default RC-SMFLC: converged, final |e| <= 1 % of the 50 K/s step."""
+    from rcsmflc import scenario as scenarios
+
+    scn = scenarios.load(STEP_SCENARIO)
+    _, _, start, end = scenario_phases(STEP_SCENARIO)[0]
+    assert abs(end - scn.welding.y0) == STEP_SIZE
+    summary = cli_json(STEP_SCENARIO)
+    assert summary["converged"] is True
+    for ph in summary["phases"]:
+        assert ph["final_abs_error"] <= 0.01 * STEP_SIZE, ph
+
+
+@pytest.mark.parametrize("name", RAMP_SCENARIOS)
+def test_welding_ramp_final_error_within_2_percent_of_span(cli_json, scenario_phases, name):
+    """Each ramp phase (start != end) of a welding ramp scenario, default RC-SMFLC: final |e|
+    <= 2 % of the ramp's span and max |e| <= the span (no divergence)."""
+    ramps = [(i, n, a, b) for i, n, a, b in scenario_phases(name) if a != b]
+    assert ramps, f"{name} has no phase whose set-point changes"
+    summary = cli_json(name)
+    figures = []
+    for i, phase_name, a, b in ramps:
+        ph = summary["phases"][i]
+        span = abs(b - a)
+        figures.append((phase_name, span, ph["final_abs_error"], ph["max_abs_error"]))
+    for phase_name, span, final, peak in figures:
+        assert final <= 0.02 * span, (f"{name}/{phase_name}: final |e| {final:.4g} > 2 % of "
+                                      f"span {span:g} (= {0.02 * span:.4g}); all: {figures}")
+        assert peak <= span, (f"{name}/{phase_name}: max |e| {peak:.4g} > span {span:g}; "
+                              f"all: {figures}")
+
+
+# -- every controller on every welding scenario -------------------------------------------------
+def test_every_controller_runs_every_welding_scenario(cli_json, controller_name,
+                                                      welding_scenario):
+    """Every registered controller on every welding scenario: exit 0, every number finite."""
+    summary = cli_json(welding_scenario, "--controller", controller_name)
+    assert summary["controller"] == controller_name
+    bad = [(p, v) for p, v in numbers(summary)
+           if p not in ("$.wall_time_s", "$.real_time_factor") and not math.isfinite(v)]
+    assert not bad, bad
+    for ph in summary["phases"]:
+        for key in ("iae", "ise", "itae", "max_abs_error", "final_abs_error", "control_tv"):
+            assert math.isfinite(ph[key]), (key, ph[key])
+
+
+def test_controller_names_include_the_default():
+    """The default controller of welding-step is registered."""
+    assert "rcsmflc" in controllers.names()
+
+
+# -- reproducibility ------------------------------------------------------------------------------
+VOLATILE = ("wall_time_s", "real_time_factor")
+NOISY = ("--set", "welding.noise_std=0.5")
+
+
+def stable(summary: dict) -> dict:
+    return {k: v for k, v in summary.items() if k not in VOLATILE}
+
+
+def test_same_seed_gives_the_same_json(cli_json):
+    """Same scenario, noise 0.5 and --seed 3 twice: identical JSON but for wall time and RTF."""
+    a = cli_json(STEP_SCENARIO, *NOISY, "--seed", "3")
+    b = cli_json(STEP_SCENARIO, *NOISY, "--seed", "3")
+    assert a["seed"] == 3
+    assert stable(a) == stable(b)
+
+
+def test_different_seed_gives_different_figures_with_noise(cli_json):
+    """With noise on, --seed 3 and --seed 4 give different per-phase figures."""
+    a = cli_json(STEP_SCENARIO, *NOISY, "--seed", "3")
+    b = cli_json(STEP_SCENARIO, *NOISY, "--seed", "4")
+    assert a["phases"] != b["phases"]
+    assert a["phases"][0]["iae"] != b["phases"][0]["iae"]
