@@ -251,6 +251,7 @@ class RCSMFLC(_RCBase):
         self._rate = 0.0
         self._refractory = 0
         self._stall = 0
+        self._stall_ref = 0.0
         self.expansions = 0
         self._u_side = {1: self.u, -1: self.u}
 
@@ -315,11 +316,20 @@ class RCSMFLC(_RCBase):
         if not crossed:
             progressing = abs(ebar) <= p.progress_ratio * abs(ebar_prev)
             if abs(ebar) > thr_e and not progressing:
+                if self._stall == 0:
+                    self._stall_ref = abs(ebar_prev)
                 self._stall += 1
             else:
                 self._stall = 0
             if self._stall >= p.expand_after_events:
-                self._expand()
+                # Over the whole stall the error's growth is measurable even where one
+                # event's change drowns in noise: grown = wrong way (R3/R4), else too slow.
+                if abs(ebar) - self._stall_ref > thr_rate and self._refractory == 0:
+                    self.mode = -self.mode
+                    self._refractory = p.refractory_events
+                    self._stall = 0
+                else:
+                    self._expand()
         return self._step(saturation)
 
     def _track(self, d: int, ebar: float, ebar_prev: float, thr_e: float) -> None:

@@ -137,7 +137,7 @@ class HybridSection:
     """Gains of the hybrid structure, eqs. (52)-(55): Kp (1/s) and Kd (dimensionless), and the
     low-pass time constants (s) on the error rate (Kd) and on the speed the PD term sees."""
 
-    kp: float = 4.0
+    kp: float = 10.0
     kd: float = 0.0
     derivative_filter_s: float = 0.05
     speed_filter_s: float = 0.02
