@@ -157,3 +157,43 @@ def test_faithful_counts_one_event_per_sample():
     ctl = faithful(u0=5.0)
     drive(ctl, [-3.0, -2.0, 1.0, 2.0, -1.0])
     assert ctl.events == 5
+
+
+# -- the robust law's remedies ------------------------------------------------------------------
+def robust(**params):
+    return controllers.make("rcsmflc", params, 0.01, U_MIN, U_MAX)
+
+
+@pytest.mark.parametrize("anti_windup, moves", [(True, False), (False, True)])
+def test_robust_holds_u_while_the_actuator_saturates_that_way(anti_windup, moves):
+    """Anti-windup: while the actuator reports saturation in the direction of the current mode,
+    the robust law holds u instead of pushing it further (and does push without the remedy)."""
+    ctl = robust(u0=5.0, anti_windup=anti_windup, event_period_s=0.01)
+    u_before = ctl.u
+    for k in range(20):  # output far below the set-point and getting no closer: keep increasing
+        ctl.update(0.0, 100.0, 0.0, saturation=+1)
+    assert (ctl.u > u_before) is moves
+
+
+def test_robust_reexpands_when_the_error_keeps_its_sign():
+    """Re-expansion: an error that keeps its sign without shrinking grows delta (the bracket no
+    longer holds u*), so u reaches a far-away u* in few events."""
+    ctl = robust(u0=5.0, event_period_s=0.01)
+    d0 = ctl.delta
+    for _ in range(30):
+        ctl.update(0.0, 100.0, 0.0, 0)  # constant error: never progressing
+    assert ctl.expansions > 0 and ctl.delta > d0
+
+
+def test_robust_ignores_noise_for_reversals():
+    """Noise test: zero-mean noise around a constant lagging error never reverses the mode
+    when the change of the mean error stays below noise_sigmas standard errors."""
+    import numpy as np
+
+    rng = np.random.default_rng(0)
+    ctl = robust(u0=5.0, event_period_s=0.5, expand_after_events=10_000)
+    modes = set()
+    for _ in range(2000):
+        ctl.update(90.0 + rng.normal(0.0, 1e-6), 100.0, 0.0, 0)
+        modes.add(ctl.mode)
+    assert modes == {1}
