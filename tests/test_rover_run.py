@@ -1,0 +1,123 @@
+"""The rover under the hybrid RC-SMFLC law, on real MuJoCo physics (paper Section 6.2).
+
+The paper cases are shortened for CI (45 m per grade, about 11 s at 4.2 m/s, enough for the
+8 s settling window plus the final-error second); the built-in scenarios are 100 m per grade.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from rcsmflc import scenario as scenarios
+from rcsmflc.cli import main
+from rcsmflc.hybrid import Hybrid
+from rcsmflc.rover_run import build_hybrid, build_plant
+from rcsmflc.runner import run
+
+SHORT = ["terrain.segments.0.length_m=20", "terrain.segments.1.length_m=45",
+         "terrain.segments.2.length_m=45"]
+
+
+def run_json(capsys, *args) -> dict:
+    assert main(["run", *args, "--json"]) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+def grade_phases(summary: dict) -> list[dict]:
+    return [p for p in summary["phases"] if p["grade"] != 0.0]
+
+
+@pytest.mark.parametrize("name", ["rover-uphill", "rover-downhill"])
+def test_speed_settles_within_8s_of_every_grade_change(capsys, name):
+    """On each grade of the paper cases the true speed enters and stays in 4.2 +/- 0.05 m/s
+    within 8 s of the robot entering the grade, with final |e| <= 0.02 m/s."""
+    s = run_json(capsys, name, *sum((["--set", a] for a in SHORT), []))
+    assert s["converged"]
+    for p in grade_phases(s):
+        assert p["settling_time_s"] is not None and p["settling_time_s"] <= 8.0, p
+        assert p["final_abs_error"] <= 0.02, p
+
+
+@pytest.mark.parametrize("name", ["rover-uphill", "rover-downhill"])
+def test_speed_settles_with_velocity_noise(capsys, name):
+    """With sigma = 0.02 m/s Gaussian noise on the measured speed, every grade still settles
+    within 8 s to 4.2 +/- 0.05 m/s (true speed) and the final |e| is <= 0.03 m/s."""
+    sets = SHORT + ["noise.velocity_std=0.02"]
+    s = run_json(capsys, name, *sum((["--set", a] for a in sets), []))
+    for p in grade_phases(s):
+        assert p["settling_time_s"] is not None and p["settling_time_s"] <= 8.0, p
+        assert p["final_abs_error"] <= 0.03, p
+
+
+def test_robot_stays_upright_and_straight(capsys):
+    """Driving the paper's uphill case, the chassis never rolls more than 0.05 rad, its pitch
+    follows the grade within 0.05 rad, and it drifts sideways less than 0.5 m."""
+    s = run_json(capsys, "rover-uphill", *sum((["--set", a] for a in SHORT), []))
+    assert s["max_abs_roll_rad"] < 0.05
+    assert s["max_abs_pitch_error_rad"] < 0.05
+    assert s["lateral_drift_m"] < 0.5
+
+
+def test_force_never_exceeds_the_motor_limits():
+    """With a payload the controller does not know and a steep grade, the commanded total
+    force stays within the motors' range, which the plant turns into torques <= tau_max."""
+    scn = scenarios.load("rover-uphill", SHORT + ["rover.payload_kg=20",
+                                                  "terrain.segments.2.grade=0.15"])
+    res = run(scn)
+    plant = build_plant(scn)
+    u = res.trace.u
+    assert np.all(np.isfinite(u))
+    assert np.max(np.abs(u)) <= plant.u_max + 1e-9
+    assert np.max(np.abs(res.trace.extra["torque_nm"])) <= plant.torque_limit_nm + 1e-12
+
+
+def test_nan_speed_reading_never_reaches_the_motors():
+    """A NaN speed measurement makes the hybrid law hold its last force: the motors receive
+    a finite torque and the physics stays valid."""
+    scn = scenarios.load("rover-uphill", SHORT)
+    plant = build_plant(scn)
+    hyb: Hybrid = build_hybrid(scn, plant)
+    obs = plant.reset(0)
+    for k in range(500):
+        y = math.nan if k % 7 == 3 else obs.y
+        f = hyb.update(y, min(4.2, 1.4 * k * plant.dt_s), 1.4)
+        assert math.isfinite(f)
+        obs = plant.step(f)
+    assert hyb.held_nonfinite == len([k for k in range(500) if k % 7 == 3])
+    assert math.isfinite(obs.y_true)
+
+
+@pytest.mark.parametrize("override, field", [
+    ("terrain.segments.2.grade=0.9", "terrain.segments[2].grade"),
+    ("terrain.segments.1.length_m=0", "terrain.segments[1].length_m"),
+    ("rover.payload_kg=-3", "rover.payload_kg"),
+    ("terrain.kind=lava", "terrain.kind"),
+])
+def test_impossible_or_bad_terrain_is_a_one_line_exit_2(capsys, override, field):
+    """An impossible profile (a grade the motors cannot hold), a non-positive segment, a
+    negative mass or an unknown terrain kind exits 2 with one stderr line naming the field."""
+    assert main(["run", "rover-uphill", "--set", override, "--json"]) == 2
+    out = capsys.readouterr()
+    assert out.out == ""
+    lines = out.err.strip().splitlines()
+    assert len(lines) == 1 and field in lines[0]
+
+
+def test_infeasible_grade_message_says_by_how_much(capsys):
+    """The impossible-grade message states the force needed, the force available and the
+    shortfall."""
+    main(["run", "rover-uphill", "--set", "terrain.segments.2.grade=0.9"])
+    err = capsys.readouterr().err
+    assert "needs" in err and "motors give at most" in err and "% short" in err
+
+
+def test_physics_divergence_exits_1_naming_step_time_and_cause(capsys):
+    """A physics step far too long for the model makes the rover flip or diverge: the run
+    stops with exit 1 and a message naming the step, the time and the cause."""
+    assert main(["run", "rover-uphill", "--set", "rover.timestep_s=0.2", "--json"]) == 1
+    err = capsys.readouterr().err
+    assert "step" in err and "t =" in err and ("flipped" in err or "NaN" in err)
