@@ -10,7 +10,7 @@ Section 4 convention), so ``e < 0`` means the output is below its set-point.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Protocol
 
 
@@ -22,7 +22,7 @@ class PlantFault(RuntimeError):
     """
 
 
-@dataclass
+@dataclass(slots=True)
 class Observation:
     """What the plant reports after a step.
 
@@ -35,14 +35,11 @@ class Observation:
     position_m : float
         Path coordinate (rover) or 0 for plants without one; phases of rover scenarios are
         entered by position.
-    extra : dict
-        Plant-specific truth for logging (grade under the robot, roll, pitch, torques...).
     """
 
     y: float
     y_true: float
     position_m: float = 0.0
-    extra: dict = field(default_factory=dict)
 
 
 class Plant(Protocol):
