@@ -12,7 +12,8 @@ import dataclasses
 import math
 import types
 import typing
-from typing import Any, Mapping, TypeVar
+from collections.abc import Mapping
+from typing import Any, TypeVar
 
 T = TypeVar("T")
 
@@ -109,7 +110,7 @@ def build(cls: type[T], mapping: Mapping[str, Any] | None, where: str = "") -> T
             validate()
         except ConfigError as exc:
             msg = str(exc)
-            raise ConfigError(f"{prefix}{msg}" if prefix and not msg.startswith(prefix) else msg)
+            raise ConfigError(f"{prefix}{msg}" if prefix and not msg.startswith(prefix) else msg) from None
     return obj
 
 

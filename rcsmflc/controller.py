@@ -20,7 +20,8 @@ output, counts the sample in ``held_nonfinite`` and the runner reports it (the J
 from __future__ import annotations
 
 import math
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import Any
 
 from .config import ConfigError, build
 

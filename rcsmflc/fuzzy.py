@@ -18,7 +18,8 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Literal, Sequence
+from collections.abc import Sequence
+from typing import Literal
 
 Shape = Literal["triangular", "gaussian"]
 SHAPES = ("triangular", "gaussian")

@@ -70,9 +70,9 @@ def phase_metrics(t_s: np.ndarray, y: np.ndarray, y_d: np.ndarray, u: np.ndarray
     else:
         out["settling_time_s"] = None
     if discrete:
-        w = max(1, int(round(0.1 * n)))
+        w = max(1, round(0.1 * n))
     else:
-        w = max(1, min(n, int(round(1.0 / dt_s))))
+        w = max(1, min(n, round(1.0 / dt_s)))
     out["final_abs_error"] = float(np.mean(ae[-w:]))
     out["max_abs_error"] = float(np.max(ae))
     out["iae"] = float(np.sum(ae) * dt_s)
@@ -83,7 +83,7 @@ def phase_metrics(t_s: np.ndarray, y: np.ndarray, y_d: np.ndarray, u: np.ndarray
     out["rise_time_s"] = _rise_time(t - t0, y[a:b], float(y[a]), float(y_d[b - 1]))
     du = np.abs(np.diff(u[max(a - 1, 0):b]))
     out["control_tv"] = float(np.sum(du))
-    w5 = max(1, min(n, int(round(5.0 / dt_s))))
+    w5 = max(1, min(n, round(5.0 / dt_s)))
     out["control_tv_per_s_last5"] = float(np.sum(du[-w5:]) / (w5 * dt_s))
     before_ev = events[a - 1] if a > 0 else 0
     before_cr = crossings[a - 1] if a > 0 else 0

@@ -17,7 +17,7 @@ from .config import ConfigError
 from .hybrid import Hybrid
 from .metrics import PhaseSpan, rms
 from .rover import RoverPlant, roll_pitch_from_quat
-from .runner import RunResult, _Recorder, summarize
+from .runner import STOPS, RunResult, _Recorder, stop_message, summarize, truncate
 from .scenario import ROOT, Scenario
 from .terrain import GradeProfile, rolling_profile
 
@@ -58,8 +58,14 @@ def build_hybrid(scn: Scenario, plant: RoverPlant) -> Hybrid:
                   plant.dt_s, plant.u_min, plant.u_max, h.derivative_filter_s, h.speed_filter_s)
 
 
-def run_rover(scn: Scenario, progress=None) -> RunResult:
-    """Run a rover scenario once; see :func:`rcsmflc.runner.run`."""
+def run_rover(scn: Scenario, progress=None, *, partial: bool = False,
+              bodies: bool = False) -> RunResult:
+    """Run a rover scenario once; see :func:`rcsmflc.runner.run`.
+
+    With ``bodies`` the trace's extra also holds ``body_pos`` [F, nbody, 3] and
+    ``body_quat`` [F, nbody, 4] (w, x, y, z): every body's world pose at the ``pose_step``
+    samples, for the recording's 3-D view.
+    """
     plant = build_plant(scn)
     hyb = build_hybrid(scn, plant)
     ctl = hyb.adaptive
@@ -70,11 +76,14 @@ def run_rover(scn: Scenario, progress=None) -> RunResult:
     a_ramp = v_target / ramp_s
     max_t = scn.rover.max_duration_s or (ramp_s + 2.0 * x_end / v_target + 10.0)
     max_steps = int(math.ceil(max_t / dt))
-    pose_every = max(1, int(round(1.0 / (POSE_RATE_HZ * dt))))
+    pose_every = max(1, round(1.0 / (POSE_RATE_HZ * dt)))
 
     rec = _Recorder()
-    f_ff, f_pd, f_rc, sat, xs, grade = [], [], [], [], [], []
-    pose_k, pose_q, pose_p = [], [], []
+    f_ff, f_pd, f_rc, sat, xs = [], [], [], [], []
+    pose_k, pose_p = [], []
+    body_p, body_q = [], []
+    xpos, xquat = plant.data.xpos, plant.data.xquat
+    stop = None
     obs = plant.reset(scn.seed)
     update = hyb.update
     step = plant.step
@@ -82,26 +91,39 @@ def run_rover(scn: Scenario, progress=None) -> RunResult:
     pose_view = plant.pose_view
     wall0 = time.perf_counter()
     k = 0
-    while k < max_steps and obs.position_m < x_end:
-        t = k * dt
-        if t < ramp_s:
-            v_d, a_d = a_ramp * t, a_ramp
-        else:
-            v_d, a_d = v_target, 0.0
-        u = update(obs.y, v_d, a_d)
-        obs = step(u)
-        rec.add(t, obs.y, obs.y_true, v_d, u, ctl)
-        f_ff.append(hyb.f_ff_n)
-        f_pd.append(hyb.f_pd_n)
-        f_rc.append(hyb.f_rc_n)
-        sat.append(plant.last_saturated)
-        xs.append(obs.position_m)
-        if k % pose_every == 0:
-            pose_k.append(k)
-            pose_p.append(pose_view.copy())
-        k += 1
-        if progress is not None and k % 5000 == 0:
-            progress(obs.position_m / x_end)
+    try:
+        while k < max_steps and obs.position_m < x_end:
+            t = k * dt
+            if t < ramp_s:
+                v_d, a_d = a_ramp * t, a_ramp
+            else:
+                v_d, a_d = v_target, 0.0
+            u = update(obs.y, v_d, a_d)
+            obs = step(u)
+            rec.add(t, obs.y, obs.y_true, v_d, u, ctl)
+            f_ff.append(hyb.f_ff_n)
+            f_pd.append(hyb.f_pd_n)
+            f_rc.append(hyb.f_rc_n)
+            sat.append(plant.last_saturated)
+            xs.append(obs.position_m)
+            if k % pose_every == 0:
+                pose_k.append(k)
+                pose_p.append(pose_view.copy())
+                if bodies:  # only at the pose rate: the per-step path stays as lean as before
+                    body_p.append(xpos.copy())
+                    body_q.append(xquat.copy())
+            k += 1
+            if progress is not None and k % 5000 == 0:
+                progress(obs.position_m / x_end)
+    except STOPS as exc:
+        if not partial:
+            raise
+        stop = exc
+        n = truncate(*rec.cols.values(), f_ff, f_pd, f_rc, sat, xs)
+        # a pose sample belongs to a step that made it into the trace
+        while pose_k and pose_k[-1] >= n:
+            pose_k.pop()
+        truncate(pose_k, pose_p, *((body_p, body_q) if bodies else ()))
     wall = time.perf_counter() - wall0
 
     x = np.asarray(xs)
@@ -115,6 +137,10 @@ def run_rover(scn: Scenario, progress=None) -> RunResult:
         "saturated": np.asarray(sat, dtype=bool),
         "pose_step": np.asarray(pose_k, dtype=np.int64), "pose": poses,
     }
+    if bodies:
+        nb = plant.model.nbody
+        extra["body_pos"] = np.asarray(body_p, dtype=float).reshape(-1, nb, 3)
+        extra["body_quat"] = np.asarray(body_q, dtype=float).reshape(-1, nb, 4)
     extra["torque_nm"] = rec_u_to_torque(np.asarray(rec.cols["u"]), plant)
     starts = list(profile.boundaries_m)
     phase_defs = []
@@ -150,7 +176,12 @@ def run_rover(scn: Scenario, progress=None) -> RunResult:
     )
     summary["held_nonfinite_measurements"] += hyb.held_nonfinite
     summary["converged"] = bool(summary["converged"] and n and x[-1] >= x_end)
-    return RunResult(summary, trace, scn)
+    if stop is not None:
+        summary["converged"] = False
+        summary["stopped"] = stop_message(stop)
+        return RunResult(summary, trace, scn, summary["stopped"], model=plant.model,
+                         interrupted=isinstance(stop, KeyboardInterrupt))
+    return RunResult(summary, trace, scn, model=plant.model)
 
 
 def rec_u_to_torque(u: np.ndarray, plant: RoverPlant) -> np.ndarray:

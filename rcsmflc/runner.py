@@ -15,6 +15,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -47,12 +48,24 @@ class Trace:
 
 @dataclass
 class RunResult:
-    """A finished (or stopped) run: the JSON summary and the trace."""
+    """A finished (or stopped) run: the JSON summary and the trace.
+
+    ``error`` is None for a run that ran to its end; with ``run(..., partial=True)`` it holds
+    why the run stopped early (``interrupted`` is True for Ctrl-C) and the trace holds the
+    samples up to there.  ``model`` is the compiled ``mujoco.MjModel`` of a rover run (the
+    recording draws its geoms), None for the welding plant.
+    """
 
     summary: dict
     trace: Trace
     scenario: Scenario
     error: str | None = None
+    model: Any = None
+    interrupted: bool = False
+
+
+#: what stops a run early; with ``partial=True`` the samples so far are kept, not lost
+STOPS = (KeyboardInterrupt, PlantFault, FloatingPointError)
 
 
 # -- set-points ---------------------------------------------------------------------------------
@@ -64,7 +77,7 @@ def welding_reference(scn: Scenario) -> tuple[np.ndarray, list[tuple[str, int, i
     prev = scn.welding.y0
     k = 0
     for i, ph in enumerate(scn.phases):
-        n = max(1, int(round(ph.duration_s / dt)))
+        n = max(1, round(ph.duration_s / dt))
         start = prev if ph.start is None else ph.start
         values.append(start + (ph.end - start) * np.arange(1, n + 1) / n)
         phases.append((ph.name or f"phase-{i}", k, k + n))
@@ -74,8 +87,21 @@ def welding_reference(scn: Scenario) -> tuple[np.ndarray, list[tuple[str, int, i
 
 
 # -- the run -------------------------------------------------------------------------------------
-def run(scn: Scenario, progress=None) -> RunResult:
+def run(scn: Scenario, progress=None, *, partial: bool = False, bodies: bool = False) -> RunResult:
     """Run ``scn`` once (or ``trials`` times for iterative learning) and return the result.
+
+    Parameters
+    ----------
+    scn : Scenario
+    progress : callable, optional
+        Called now and then with the fraction done (0..1).
+    partial : bool
+        On Ctrl-C, a plant fault or a numerical error (:data:`STOPS`), return the samples
+        so far (``RunResult.error`` says why, the summary's ``"stopped"`` too) instead of
+        raising, so that a recording can still show what ran.
+    bodies : bool
+        Rover only: also sample every body's world pose at the pose rate (the 3-D view of
+        a recording); off by default because only the recording needs it.
 
     Raises
     ------
@@ -85,11 +111,24 @@ def run(scn: Scenario, progress=None) -> RunResult:
     if scn.plant == "rover":
         from .rover_run import run_rover  # MuJoCo only needed for the rover
 
-        return run_rover(scn, progress)
-    return _run_welding(scn, progress)
+        return run_rover(scn, progress, partial=partial, bodies=bodies)
+    return _run_welding(scn, progress, partial)
 
 
-def _run_welding(scn: Scenario, progress=None) -> RunResult:
+def stop_message(exc: BaseException) -> str:
+    """Why a run stopped early, one line."""
+    return "interrupted (Ctrl-C)" if isinstance(exc, KeyboardInterrupt) else str(exc)
+
+
+def truncate(*lists: list) -> int:
+    """Cut per-step lists to their common length (a Ctrl-C can land between two appends)."""
+    n = min(len(v) for v in lists)
+    for v in lists:
+        del v[n:]
+    return n
+
+
+def _run_welding(scn: Scenario, progress=None, partial: bool = False) -> RunResult:
     w = scn.welding
     ref, phases, dt = welding_reference(scn)
     plant = WeldingPlant(dt, w.u_min, w.u_max, w.y0, w.noise_std)
@@ -100,25 +139,39 @@ def _run_welding(scn: Scenario, progress=None) -> RunResult:
     for _, a, b in phases:
         rate[a] = rate[a + 1] if b - a > 1 else 0.0
     trials = getattr(ctl, "trials", 1)
+    rec = _Recorder()
+    stop = None
     wall0 = time.perf_counter()
-    for trial in range(trials):
-        if trial:
-            ctl.end_trial()
-        rec = _Recorder()
-        obs = plant.reset(scn.seed)
-        ctl_update = ctl.update
-        step = plant.step
-        for k in range(len(ref)):
-            r = float(ref[k])
-            u = ctl_update(obs.y, r, float(rate[k]), plant.saturation)
-            obs = step(u)
-            rec.add(k * dt, obs.y, obs.y_true, r, u, ctl)
+    try:
+        for trial in range(trials):
+            if trial:
+                ctl.end_trial()
+            rec = _Recorder()
+            obs = plant.reset(scn.seed)
+            ctl_update = ctl.update
+            step = plant.step
+            for k in range(len(ref)):
+                r = float(ref[k])
+                u = ctl_update(obs.y, r, float(rate[k]), plant.saturation)
+                obs = step(u)
+                rec.add(k * dt, obs.y, obs.y_true, r, u, ctl)
+    except STOPS as exc:
+        if not partial:
+            raise
+        stop = exc
+        n = truncate(*rec.cols.values())
+        phases = [(name, a, min(b, n)) for name, a, b in phases if a < n]
     wall = time.perf_counter() - wall0
     trace = rec.trace(phases)
     spans = [PhaseSpan(name, a, b, _band(scn, trace.y_d[a:b])) for name, a, b in phases]
     summary = summarize(scn, ctl, trace, spans, dt, wall, discrete=True, plant_name="welding")
     if trials > 1:
         summary["trials"] = trials
+    if stop is not None:
+        summary["converged"] = False
+        summary["stopped"] = stop_message(stop)
+        return RunResult(summary, trace, scn, summary["stopped"],
+                         interrupted=isinstance(stop, KeyboardInterrupt))
     return RunResult(summary, trace, scn)
 
 
@@ -198,4 +251,4 @@ def parameters_document(scn: Scenario) -> dict:
     return to_dict(scn)
 
 
-__all__ = ["run", "RunResult", "Trace", "ConfigError", "PlantFault", "summarize"]
+__all__ = ["run", "RunResult", "Trace", "ConfigError", "PlantFault", "summarize", "STOPS"]

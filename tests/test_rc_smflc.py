@@ -170,7 +170,7 @@ def test_robust_holds_u_while_the_actuator_saturates_that_way(anti_windup, moves
     the robust law holds u instead of pushing it further (and does push without the remedy)."""
     ctl = robust(u0=5.0, anti_windup=anti_windup, event_period_s=0.01)
     u_before = ctl.u
-    for k in range(20):  # output far below the set-point and getting no closer: keep increasing
+    for _ in range(20):  # output far below the set-point and getting no closer: keep increasing
         ctl.update(0.0, 100.0, 0.0, saturation=+1)
     assert (ctl.u > u_before) is moves
 

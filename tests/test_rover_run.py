@@ -22,8 +22,9 @@ SHORT = ["terrain.segments.0.length_m=20", "terrain.segments.1.length_m=45",
          "terrain.segments.2.length_m=45"]
 
 
-def run_json(capsys, *args) -> dict:
-    assert main(["run", *args, "--json"]) == 0
+def run_json(capsys, name: str, sets: list[str]) -> dict:
+    args = [a for s in sets for a in ("--set", s)]
+    assert main(["run", name, *args, "--json"]) == 0
     return json.loads(capsys.readouterr().out)
 
 
@@ -35,7 +36,7 @@ def grade_phases(summary: dict) -> list[dict]:
 def test_speed_settles_within_8s_of_every_grade_change(capsys, name):
     """On each grade of the paper cases the true speed enters and stays in 4.2 +/- 0.05 m/s
     within 8 s of the robot entering the grade, with final |e| <= 0.02 m/s."""
-    s = run_json(capsys, name, *sum((["--set", a] for a in SHORT), []))
+    s = run_json(capsys, name, SHORT)
     assert s["converged"]
     for p in grade_phases(s):
         assert p["settling_time_s"] is not None and p["settling_time_s"] <= 8.0, p
@@ -47,7 +48,7 @@ def test_speed_settles_with_velocity_noise(capsys, name):
     """With sigma = 0.02 m/s Gaussian noise on the measured speed, every grade still settles
     within 8 s to 4.2 +/- 0.05 m/s (true speed) and the final |e| is <= 0.03 m/s."""
     sets = SHORT + ["noise.velocity_std=0.02"]
-    s = run_json(capsys, name, *sum((["--set", a] for a in sets), []))
+    s = run_json(capsys, name, sets)
     for p in grade_phases(s):
         assert p["settling_time_s"] is not None and p["settling_time_s"] <= 8.0, p
         assert p["final_abs_error"] <= 0.03, p
@@ -56,7 +57,7 @@ def test_speed_settles_with_velocity_noise(capsys, name):
 def test_robot_stays_upright_and_straight(capsys):
     """Driving the paper's uphill case, the chassis never rolls more than 0.05 rad, its pitch
     follows the grade within 0.05 rad, and it drifts sideways less than 0.5 m."""
-    s = run_json(capsys, "rover-uphill", *sum((["--set", a] for a in SHORT), []))
+    s = run_json(capsys, "rover-uphill", SHORT)
     assert s["max_abs_roll_rad"] < 0.05
     assert s["max_abs_pitch_error_rad"] < 0.05
     assert s["lateral_drift_m"] < 0.5

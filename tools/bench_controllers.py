@@ -83,7 +83,7 @@ import sys
 import time
 from dataclasses import dataclass, field
 from importlib import metadata
-from typing import Callable
+from collections.abc import Callable
 
 import numpy as np
 
