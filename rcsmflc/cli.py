@@ -1,18 +1,38 @@
-"""Command line: ``rcsmflc list`` and ``rcsmflc run SCENARIO [...]``.
+"""Command line: ``rcsmflc list``, ``rcsmflc run SCENARIO [...]``, ``rcsmflc compare SCENARIO``.
+
+``run`` and ``compare`` write a Rerun recording by default (``recordings/<scenario>-
+<controller>.rrd``, ``recordings/<scenario>-compare.rrd``); ``--rrd PATH`` chooses the file,
+``--no-rrd`` skips it, ``--spawn`` / ``--connect [ADDR]`` / ``--serve`` also send it to a live
+viewer (see :mod:`rcsmflc.recording`).
 
 Exit status: 0 when the run completed (converged or not), 2 for bad input (one line on
-stderr naming the field), 1 when the run itself failed (a plant fault, a numerical error).
+stderr naming the field; nothing run, nothing written), 1 when the run itself failed (a
+plant fault, a numerical error), 130 when interrupted (Ctrl-C).  A run that fails or is
+interrupted still writes its recording with what ran so far, and says so; an interrupted
+write leaves no file.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
+import time
+from typing import TextIO
 
+from . import controller as controllers
 from . import scenario as scenarios
 from .config import ConfigError
 from .plant import PlantFault
+
+#: exit status after Ctrl-C (128 + SIGINT, as a shell reports it)
+EXIT_INTERRUPTED = 130
+#: progress is shown only for runs that last longer than this, s (short runs stay silent)
+PROGRESS_AFTER_S = 2.0
+#: columns of the comparison table, per phase: (JSON key, header)
+COMPARE_COLUMNS = (("settling_time_s", "settle s"), ("final_abs_error", "final |e|"),
+                   ("iae", "IAE"), ("overshoot", "overshoot"), ("control_tv", "TV"))
 
 
 class _Parser(argparse.ArgumentParser):
@@ -20,17 +40,47 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"rcsmflc: error: {message}\n")
 
 
+def _add_scenario_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("scenario", help="built-in name or path to a .toml file")
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a scenario field by its dotted key (repeatable)")
+    p.add_argument("--seed", type=int, help="random seed (noise, rolling terrain)")
+    p.add_argument("--json", action="store_true", help="print exactly one JSON object")
+    p.add_argument("--quiet", action="store_true",
+                   help="no progress and no summary line (the table or JSON still printed)")
+
+
+def _add_recording_args(p: argparse.ArgumentParser, default: str) -> None:
+    g = p.add_argument_group("recording (Rerun)")
+    where = g.add_mutually_exclusive_group()
+    where.add_argument("--rrd", metavar="PATH", help=f"recording file (default: {default})")
+    where.add_argument("--no-rrd", action="store_true", help="write no recording file")
+    live = g.add_mutually_exclusive_group()
+    live.add_argument("--spawn", action="store_true", help="also stream to a new native viewer")
+    live.add_argument("--connect", nargs="?", const="", metavar="ADDR",
+                      help="also stream to a running viewer: a port or "
+                           "rerun+http://HOST:PORT/proxy (default 127.0.0.1:9876)")
+    live.add_argument("--serve", action="store_true",
+                      help="also host the web viewer and a gRPC server, then serve until Ctrl-C")
+    g.add_argument("--grpc-port", type=int, default=9876, metavar="N",
+                   help="gRPC port of --spawn and --serve (default 9876)")
+    g.add_argument("--web-port", type=int, default=9090, metavar="N",
+                   help="HTTP port of the --serve web viewer (default 9090)")
+
+
 def _parser() -> argparse.ArgumentParser:
     ap = _Parser(prog="rcsmflc", description="RC-SMFLC (Tzafestas & Rigatos 1999) scenarios.")
     sub = ap.add_subparsers(dest="command", required=True, parser_class=_Parser)
     sub.add_parser("list", help="built-in scenarios, one line each")
-    run = sub.add_parser("run", help="run a scenario headless")
-    run.add_argument("scenario", help="built-in name or path to a .toml file")
+    run = sub.add_parser("run", help="run a scenario headless (and record it)")
+    _add_scenario_args(run)
     run.add_argument("--controller", help="controller name (overrides controller.name)")
-    run.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
-                     help="override a scenario field by its dotted key (repeatable)")
-    run.add_argument("--seed", type=int, help="random seed (noise, rolling terrain)")
-    run.add_argument("--json", action="store_true", help="print exactly one JSON object")
+    _add_recording_args(run, "recordings/<scenario>-<controller>.rrd")
+    cmp_ = sub.add_parser("compare", help="run several controllers on one scenario, one table")
+    _add_scenario_args(cmp_)
+    cmp_.add_argument("--controllers", metavar="A,B,...",
+                      help="controllers to compare (default: all that apply to the scenario)")
+    _add_recording_args(cmp_, "recordings/<scenario>-compare.rrd")
     return ap
 
 
@@ -39,13 +89,15 @@ def main(argv: list[str] | None = None) -> int:
     try:
         if args.command == "list":
             return _list()
+        if args.command == "compare":
+            return _compare(args)
         return _run(args)
     except ConfigError as exc:
         print(f"rcsmflc: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("rcsmflc: interrupted", file=sys.stderr)
-        return 130
+        return EXIT_INTERRUPTED
 
 
 def _list() -> int:
@@ -58,20 +110,146 @@ def _list() -> int:
     return 0
 
 
+# -- progress -------------------------------------------------------------------------------------
+class Progress:
+    """Progress of a long run on stderr: silent for the first ``after_s``, then at most one
+    update per ``every_s`` (rewritten in place on a terminal, one line each otherwise).
+
+    Call it with the fraction done (the runner's ``progress`` callback); :meth:`done` ends
+    the line.  ``label`` says what runs, e.g. ``rover-uphill/pid``.
+    """
+
+    def __init__(self, label: str, stream: TextIO | None = None, after_s: float = PROGRESS_AFTER_S,
+                 every_s: float = 1.0) -> None:
+        self.label = label
+        self.stream = stream if stream is not None else sys.stderr
+        self.after_s = after_s
+        self.every_s = every_s
+        self.t0 = time.monotonic()
+        self._last = -1e9
+        self._shown = False
+        self._tty = bool(getattr(self.stream, "isatty", lambda: False)())
+
+    def __call__(self, fraction: float) -> None:
+        now = time.monotonic()
+        elapsed = now - self.t0
+        if elapsed < self.after_s or now - self._last < self.every_s:
+            return
+        self._last = now
+        self._shown = True
+        text = f"rcsmflc: {self.label}: {100.0 * min(max(fraction, 0.0), 1.0):3.0f} % ({elapsed:.1f} s)"
+        self.stream.write(f"\r{text}" if self._tty else f"{text}\n")
+        self.stream.flush()
+
+    def done(self) -> None:
+        if self._shown and self._tty:
+            self.stream.write("\n")
+            self.stream.flush()
+
+
+def _progress(args, label: str) -> Progress | None:
+    return None if (args.json or args.quiet) else Progress(label)
+
+
+# -- recording options ----------------------------------------------------------------------------
+def _recording_target(args, scenario_name: str, controller: str):
+    """The validated file to write (None for ``--no-rrd``) and the live viewers."""
+    from . import recording
+
+    path = None
+    if not args.no_rrd:
+        path = recording.check_path(args.rrd if args.rrd is not None
+                                    else recording.default_path(scenario_name, controller))
+    for flag, port in (("--grpc-port", args.grpc_port), ("--web-port", args.web_port)):
+        if not 0 < port < 65536:
+            raise ConfigError(f"{flag}: {port} is not a port (1..65535)")
+    viewers = recording.Viewers(
+        spawn=args.spawn, serve=args.serve, grpc_port=args.grpc_port, web_port=args.web_port,
+        connect=None if args.connect is None else recording.connect_url(args.connect))
+    if args.spawn and sys.platform.startswith("linux") and not (
+            os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        # the native viewer needs a screen; without one it would fail after a 6 s wait
+        raise ConfigError("--spawn: no display (DISPLAY/WAYLAND_DISPLAY unset); use --serve "
+                          "for the web viewer, or open the file later with `rerun FILE.rrd`")
+    return path, viewers
+
+
+def _write(results, path, viewers, names=None) -> str | None:
+    """Write the recording; on Ctrl-C while writing, no file and exit 130 (via main)."""
+    from . import recording
+
+    if path is None and not viewers.any:
+        return None
+    try:
+        recording.write(results, path, viewers, names)
+    except KeyboardInterrupt:
+        print("rcsmflc: interrupted while writing the recording: no file written",
+              file=sys.stderr)
+        raise SystemExit(EXIT_INTERRUPTED) from None
+    except recording.RecordingError as exc:
+        print(f"rcsmflc: error: {exc} (no file written)", file=sys.stderr)
+        raise SystemExit(1) from None
+    return None if path is None else str(path)
+
+
+def _serve_forever(viewers) -> None:
+    from . import recording
+
+    print(f"rcsmflc: serving the web viewer at {recording.web_viewer_url(viewers)} "
+          f"(Ctrl-C to stop)", file=sys.stderr, flush=True)
+    try:
+        while True:
+            time.sleep(1.0)
+    except KeyboardInterrupt:
+        print("rcsmflc: stopped serving", file=sys.stderr)
+
+
+# -- run --------------------------------------------------------------------------------------------
 def _run(args) -> int:
     from .runner import run
 
     scn = scenarios.load(args.scenario, args.overrides, args.controller, args.seed)
+    path, viewers = _recording_target(args, scn.name, scn.controller_name)
+    viewers.prepare()
+    recording_wanted = path is not None or viewers.any
+    progress = _progress(args, f"{scn.name}/{scn.controller_name}")
     try:
-        result = run(scn)
+        # with a recording, a fault or Ctrl-C returns the samples so far: they are recorded
+        result = run(scn, progress, partial=recording_wanted, bodies=recording_wanted)
     except (PlantFault, FloatingPointError) as exc:
         print(f"rcsmflc: run failed: {exc}", file=sys.stderr)
+        return 1
+    finally:
+        if progress is not None:
+            progress.done()
+    where = _write([result], path, viewers)
+    result.summary["recording"] = where
+    if result.error is not None:
+        note = (f"; recording with what ran so far: {where}" if where else "")
+        if result.interrupted:
+            print(f"rcsmflc: interrupted at t = {result.summary['sim_time_s']:.3f} s{note}",
+                  file=sys.stderr)
+            return EXIT_INTERRUPTED
+        print(f"rcsmflc: run failed: {result.error}{note}", file=sys.stderr)
         return 1
     if args.json:
         print(json.dumps(result.summary))
     else:
         print(format_table(result.summary))
+        if not args.quiet:
+            print(summary_line(result.summary))
+    if viewers.serve:
+        _serve_forever(viewers)
     return 0
+
+
+def summary_line(summary: dict) -> str:
+    """The one line that ends a run: verdict, times, where the recording is."""
+    verdict = "converged" if summary["converged"] else "did not converge"
+    rec = summary.get("recording")
+    tail = f"; recording: {rec} (open with: rerun {rec})" if rec else "; no recording file"
+    return (f"{summary['scenario']} / {summary['controller']}: {verdict}, "
+            f"{summary['sim_time_s']:.1f} s simulated in {summary['wall_time_s']:.2f} s{tail}")
 
 
 def format_table(summary: dict) -> str:
@@ -93,6 +271,154 @@ def format_table(summary: dict) -> str:
     lines = [head] + ["  ".join(c.rjust(w) if i else c.ljust(w) for i, (c, w) in
                                 enumerate(zip(r, widths))) for r in rows]
     return "\n".join(lines)
+
+
+# -- compare ----------------------------------------------------------------------------------------
+def applicable_controllers(scn) -> list[str]:
+    """The controllers ``compare`` runs by default on ``scn``.
+
+    The RC-SMFLC laws always (they need no model); a baseline when the scenario configures
+    it in ``[controller.NAME]`` (its gains and model estimates f_hat, b_hat are
+    plant-specific, and its defaults mean nothing elsewhere); ``none`` on the rover only,
+    where it is the hybrid PD + feedforward law without an adaptive term (on the welding
+    plant it would be no control at all).
+    """
+    names = [n for n in ("rcsmflc", "rcsmflc-faithful") if n in controllers.names()]
+    names += [n for n in controllers.names()
+              if n not in names and n != "none" and isinstance(scn.controller.get(n), dict)]
+    if scn.plant == "rover" and "none" in controllers.names():
+        names.append("none")
+    return names
+
+
+def _compare_names(args, scn) -> list[str]:
+    if args.controllers is None:
+        return applicable_controllers(scn)
+    names = [n.strip() for n in args.controllers.split(",")]
+    if not all(names):
+        raise ConfigError(f"--controllers: empty name in {args.controllers!r}")
+    for n in names:
+        try:
+            controllers.get(n)
+        except ConfigError as exc:
+            raise ConfigError(str(exc).replace("controller.name", "--controllers", 1)) from None
+    dup = sorted({n for n in names if names.count(n) > 1})
+    if dup:
+        raise ConfigError(f"--controllers: {', '.join(dup)} given twice")
+    return names
+
+
+def _compare(args) -> int:
+    from .runner import run
+
+    scn0 = scenarios.load(args.scenario, args.overrides, None, args.seed)
+    names = _compare_names(args, scn0)
+    # every controller's scenario is validated before anything runs
+    scns = [scenarios.load(args.scenario, args.overrides, n, args.seed) for n in names]
+    path, viewers = _recording_target(args, scn0.name, "compare")
+    viewers.prepare()
+    recording_wanted = path is not None or viewers.any
+    results, done = [], []
+    interrupted = False
+    for i, (name, scn) in enumerate(zip(names, scns)):
+        progress = _progress(args, f"{scn.name}/{name} ({i + 1}/{len(names)})")
+        try:
+            res = run(scn, progress, partial=True, bodies=recording_wanted)
+        except KeyboardInterrupt:  # only outside the simulation loop (plant build)
+            interrupted = True
+            break
+        finally:
+            if progress is not None:
+                progress.done()
+        results.append(res)
+        done.append(name)
+        if res.interrupted:
+            interrupted = True
+            break
+    where = _write(results, path, viewers, done) if results else None
+    data = compare_data(scn0, done, results, where)
+    if interrupted:
+        note = f"; recording with the runs so far: {where}" if where else ""
+        print(f"rcsmflc: interrupted after {len(done)} of {len(names)} controllers{note}",
+              file=sys.stderr)
+        return EXIT_INTERRUPTED
+    if args.json:
+        print(json.dumps(data))
+    else:
+        print(format_compare(data))
+        if not args.quiet:
+            tail = f"recording: {where} (open with: rerun {where})" if where else "no recording file"
+            print(f"compare {data['scenario']}: {len(done)} controllers; {tail}")
+    failed = [r for r in data["controllers"] if r["stopped"]]
+    for r in failed:
+        print(f"rcsmflc: {r['controller']}: run failed: {r['stopped']}", file=sys.stderr)
+    if viewers.serve:
+        _serve_forever(viewers)
+    return 1 if failed else 0
+
+
+def compare_data(scn, names, results, recording_path) -> dict:
+    """The comparison as data: one row per controller, the table's columns per phase."""
+    rows = []
+    for name, res in zip(names, results):
+        s = res.summary
+        rows.append({
+            "controller": name,
+            "converged": s["converged"],
+            "stopped": s.get("stopped"),
+            "steps": s["steps"],
+            "sim_time_s": s["sim_time_s"],
+            "wall_time_s": s["wall_time_s"],
+            "phases": [{"name": p["name"], **{k: p[k] for k, _ in COMPARE_COLUMNS}}
+                       for p in s["phases"]],
+        })
+    return {"scenario": scn.name, "plant": scn.plant, "seed": scn.seed,
+            "columns": [k for k, _ in COMPARE_COLUMNS], "controllers": rows,
+            "recording": recording_path}
+
+
+def format_compare(data: dict) -> str:
+    """The comparison table: rows = controllers, per phase settling time, final |e|, IAE,
+    overshoot and control TV; a run that stopped early says why in its row."""
+    phases = []
+    for r in data["controllers"]:
+        for p in r["phases"]:
+            if p["name"] not in phases:
+                phases.append(p["name"])
+    head2 = ["controller", "converged"] + [h for _ in phases for _, h in COMPARE_COLUMNS]
+    rows = []
+    for r in data["controllers"]:
+        by_name = {p["name"]: p for p in r["phases"]}
+        row = [r["controller"], "yes" if r["converged"] else "no"]
+        for ph in phases:
+            p = by_name.get(ph)
+            for k, _ in COMPARE_COLUMNS:
+                v = None if p is None else p[k]
+                row.append("-" if v is None else f"{v:.4g}")
+        if r["stopped"]:
+            row.append(f"stopped: {r['stopped']}")
+        rows.append(row)
+    ncol = len(head2)
+    widths = [max([len(head2[i])] + [len(r[i]) for r in rows]) for i in range(ncol)]
+    # each phase name spans its columns (widened if the name is longer than they are)
+    k = len(COMPARE_COLUMNS)
+    line1 = [" " * widths[0], " " * widths[1]]
+    for j, ph in enumerate(phases):
+        cols = range(2 + j * k, 2 + (j + 1) * k)
+        span = sum(widths[i] for i in cols) + 2 * (k - 1)
+        if len(ph) > span:
+            widths[cols[-1]] += len(ph) - span
+            span = len(ph)
+        line1.append(ph.center(span, "-") if len(ph) + 2 <= span else ph.ljust(span))
+
+    def fmt(cells):
+        out = [c.ljust(widths[i]) if i == 0 else c.rjust(widths[i])
+               for i, c in enumerate(cells[:ncol])]
+        return "  ".join(out + cells[ncol:])
+
+    title = (f"compare {data['scenario']} | plant {data['plant']} | seed {data['seed']} | "
+             f"{len(data['controllers'])} controllers")
+    return "\n".join([title, "  ".join(line1).rstrip(), fmt(head2)] + [fmt(r) for r in rows])
 
 
 if __name__ == "__main__":

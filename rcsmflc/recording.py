@@ -1,0 +1,909 @@
+"""Rerun recordings of runs: the time series, the RC-SMFLC's inner life, the 3-D scene.
+
+A recording is written *after* the simulation from the run's :class:`~rcsmflc.runner.Trace`:
+the runner gathers every sample in plain lists (cheap appends) and this module sends each
+series as one column batch (``send_columns``), never one ``log`` call per sample.  Static
+things (series styles, the terrain, the robot's geoms, the text documents) are logged once.
+
+Timelines
+---------
+``sim_time``
+    simulated time (a duration), the runner's ``t_s`` of each sample.
+``step``
+    the sample index k (a sequence): the physics step of the rover, the sample of the
+    welding model.
+
+Entity paths (one run)
+----------------------
+Rover (``plant = "rover"``; forces in N, speeds in m/s)::
+
+    speed/v_mps                measured speed the controller saw (noise included), every step
+    speed/v_true_mps           true speed (the metrics' output), every step
+    speed/v_d_mps              desired speed
+    error/e_mps                e = v_true - v_d (the metrics' error), every step
+    force/total_n              total longitudinal force applied (after the limits)
+    force/feedforward_n        (m + I_R) dv_d/dt
+    force/pd_n                 -(m + I_R)(Kp e + Kd edot)
+    force/adaptive_n           F_RC, the adaptive term (the selected controller)
+    wheels/torque_nm           torque of each wheel (the four are equal by construction)
+    wheels/saturated           1 while the motors are at their torque limit, else 0
+    grade/truth                grade dz/dx under the robot (the profile, ground truth)
+    grade/implied              F_RC / (m g): the grade the adaptive term is compensating
+    world                      view coordinates (right-handed, z up), static
+    world/terrain              the ground as one Mesh3D (from the compiled model's geoms)
+    world/rover/<body>         each robot body's world pose (Transform3D), >= 60 per sim s
+    world/rover/<body>/<geom>  the body's visible geoms (groups 0-2) in body coordinates
+    world/path                 the chassis path, one segment per pose sample
+
+Welding (``plant = "welding"``; output in K/s, torch power in kW)::
+
+    output/y_k_per_s, output/y_true_k_per_s, output/y_d_k_per_s, error/e_k_per_s, input/u_kw
+
+Both plants::
+
+    rc/bracket/universe_lo_<u>, rc/bracket/universe_hi_<u>
+                               the RC-SMFLC's universe of discourse (u = n or kw); the
+                               bracket plot also shows force/adaptive_n or input/u_kw
+    rc/bracket/crossings_<u>   a point at every crossing of e = 0 (value: the output then)
+    rc/delta_<u>               the step Delta = width / n
+    rc/state/mode              +1 increase, -1 decrease (0: a law without modes)
+    rc/state/events            control events so far
+    rc/state/crossings         crossings of e = 0 so far
+    events/crossings           a TextLog line at every crossing (output, bracket, Delta)
+    events/phases              a TextLog line at the start of every phase
+    scenario/parameters        the scenario as data (TextDocument, markdown)
+    results/metrics            the run's JSON summary as tables (TextDocument, markdown)
+
+Series marked "every step" have one row per sample.  The others are logged where their
+value changes only (the samples on either side of each change, and the two ends): the
+polyline through those rows is the per-step polyline and a latest-at query at any step
+gives that step's value, so nothing is lost, and the RC-SMFLC's state, which changes only
+at its events, costs a few hundred rows instead of one per physics step.  A series that is
+NaN throughout (e.g. the universe of a law without one) is left out, and
+``rc/bracket/crossings_*`` / ``events/crossings`` exist only if there was a crossing.
+
+Comparison recordings (``rcsmflc compare``)
+-------------------------------------------
+The same paths with the controller's name as one more level: ``speed/v_true_mps/pid``,
+``rc/state/mode/rcsmflc``, ``world/rover/pid/<body>/<geom>``, ``world/path/pid``; series
+that do not depend on the controller (``speed/v_d_mps``, ``grade/truth``,
+``output/y_d_k_per_s``) are logged once at their plain path.  Every controller has one
+colour in every plot.  On the rover each controller's robot and path are drawn shifted
+sideways by :data:`COMPARE_LANE_M` (display only: the terrain is constant across y).
+
+Writing
+-------
+:func:`write` sends a run (or several, for a comparison) to a ``.rrd`` file and/or live
+viewers.  The file is first written to a hidden temporary file next to the target and
+renamed when it is complete, so an interrupted write leaves no file at all, never a
+truncated one; :func:`check_path` validates a target before anything runs.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import re
+import socket
+import tempfile
+import uuid
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Sequence
+from urllib.parse import urlparse
+
+import numpy as np
+import rerun as rr
+import rerun.blueprint as rrb
+
+from .config import ConfigError
+from .runner import RunResult, parameters_document
+
+APP_ID = "rcsmflc"
+TIME = "sim_time"
+STEP = "step"
+#: default folder of recordings, relative to the working directory
+RECORDINGS_DIR = Path("recordings")
+#: lateral display offset between the robots of a rover comparison, m
+COMPARE_LANE_M = 0.8
+#: mujoco geom groups shown by default in MuJoCo's own viewer; group 3 holds contact spheres
+VISIBLE_GROUPS = (0, 1, 2)
+#: the arena's checker colours (terrain.py's ground texture), alternating per metre of x
+TERRAIN_COLORS = np.array([[89, 102, 77, 255], [115, 128, 102, 255]], dtype=np.uint8)
+TERRAIN_SIDE_COLOR = np.array([70, 60, 50, 255], dtype=np.uint8)
+#: one colour per controller in comparisons (and per series in a single run)
+PALETTE = np.array([
+    [31, 119, 180], [255, 127, 14], [44, 160, 44], [214, 39, 40], [148, 103, 189],
+    [140, 86, 75], [227, 119, 194], [127, 127, 127], [188, 189, 34], [23, 190, 207],
+], dtype=np.uint8)
+DEFAULT_GRPC_PORT = 9876
+DEFAULT_WEB_PORT = 9090
+DEFAULT_CONNECT_URL = f"rerun+http://127.0.0.1:{DEFAULT_GRPC_PORT}/proxy"
+
+# MuJoCo geom type codes (mjtGeom), named here so the converter below reads as a table.
+_PLANE, _HFIELD, _SPHERE, _CAPSULE, _ELLIPSOID, _CYLINDER, _BOX, _MESH = range(8)
+
+
+# -- what a plant's recording holds ------------------------------------------------------------
+@dataclass(frozen=True)
+class Series:
+    """One plotted series: entity path, legend name, and whether every step is kept."""
+
+    path: str
+    name: str
+    dense: bool = False
+    #: same for every controller of a comparison (logged once, without the controller level)
+    shared: bool = False
+
+
+def _plant_series(plant: str) -> dict[str, Series]:
+    """Trace key -> series, per plant (``e`` and ``grade_implied`` are derived)."""
+    if plant == "rover":
+        u = "n"
+        table = {
+            "y": Series("speed/v_mps", "v measured", dense=True),
+            "y_true": Series("speed/v_true_mps", "v true", dense=True),
+            "y_d": Series("speed/v_d_mps", "v desired", shared=True),
+            "e": Series("error/e_mps", "e = v - v_d", dense=True),
+            "u": Series("force/total_n", "F total"),
+            "f_ff_n": Series("force/feedforward_n", "F feedforward"),
+            "f_pd_n": Series("force/pd_n", "F PD"),
+            "f_rc_n": Series("force/adaptive_n", "F_RC adaptive"),
+            "torque_nm": Series("wheels/torque_nm", "torque per wheel"),
+            "saturated": Series("wheels/saturated", "saturated"),
+            "grade": Series("grade/truth", "grade (truth)", shared=True),
+            "grade_implied": Series("grade/implied", "F_RC / (m g)"),
+        }
+    else:
+        u = "kw"
+        table = {
+            "y": Series("output/y_k_per_s", "y measured", dense=True),
+            "y_true": Series("output/y_true_k_per_s", "y true", dense=True),
+            "y_d": Series("output/y_d_k_per_s", "y_d", shared=True),
+            "e": Series("error/e_k_per_s", "e = y - y_d", dense=True),
+            "u": Series("input/u_kw", "u"),
+        }
+    table.update({
+        "universe_lo": Series(f"rc/bracket/universe_lo_{u}", "universe lo"),
+        "universe_hi": Series(f"rc/bracket/universe_hi_{u}", "universe hi"),
+        "delta": Series(f"rc/delta_{u}", "Delta"),
+        "mode": Series("rc/state/mode", "mode"),
+        "events": Series("rc/state/events", "events"),
+        "crossings": Series("rc/state/crossings", "crossings"),
+    })
+    return table
+
+
+def entity_paths(plant: str, rc: bool = True) -> list[str]:
+    """The documented entity paths of a one-run recording of ``plant`` (RC-SMFLC: ``rc``)."""
+    paths = [s.path for s in _plant_series(plant).values()]
+    if rc:
+        u = "n" if plant == "rover" else "kw"
+        paths += [f"rc/bracket/crossings_{u}", "events/crossings"]
+    paths += ["events/phases", "scenario/parameters", "results/metrics"]
+    if plant == "rover":
+        paths += ["world", "world/terrain", "world/path"]
+    return paths
+
+
+def _output_path(plant: str) -> str:
+    """The series the RC bracket plot draws between the universe bounds."""
+    return "force/adaptive_n" if plant == "rover" else "input/u_kw"
+
+
+# -- small typed helpers, one per kind of thing logged ------------------------------------------
+def change_points(values: np.ndarray) -> np.ndarray:
+    """Indices of the samples next to a change of value, and the two ends (NaN == NaN).
+
+    A sample is dropped only inside a run of equal values, where it equals both
+    neighbours: the polyline through the kept rows is the per-step polyline, and a
+    latest-at query at any step gives that step's value, so nothing is lost.
+    """
+    n = len(values)
+    if n == 0:
+        return np.zeros(0, dtype=np.int64)
+    a, b = values[1:], values[:-1]
+    changed = a != b
+    if values.dtype.kind == "f":
+        changed &= ~(np.isnan(a) & np.isnan(b))
+    keep = np.zeros(n, dtype=bool)
+    keep[0] = keep[-1] = True
+    keep[1:] |= changed   # first sample of a new value
+    keep[:-1] |= changed  # last sample of the old one: the jump is drawn as a step
+    return np.flatnonzero(keep)
+
+
+def _indexes(t_s: np.ndarray, steps: np.ndarray) -> list:
+    return [rr.TimeColumn(TIME, duration=t_s), rr.TimeColumn(STEP, sequence=steps)]
+
+
+def log_series_style(rec: rr.RecordingStream, path: str, name: str, color,
+                     width: float = 1.5) -> None:
+    """The legend name and colour of one series (static)."""
+    rec.log(path, rr.SeriesLines(names=name, colors=color, widths=width), static=True)
+
+
+def log_scalar_series(rec: rr.RecordingStream, path: str, t_s: np.ndarray, values: np.ndarray,
+                      dense_index: list | None = None) -> int:
+    """One series as one column batch: every step, or its change points only.
+
+    ``dense_index`` (the run's ``_indexes`` of every step, built once and shared by all the
+    dense series) selects every step; without it the series is reduced to
+    :func:`change_points`.  Returns the number of rows sent.
+    """
+    values = np.asarray(values, dtype=np.float64)
+    if dense_index is not None:
+        indexes, n = dense_index, len(values)
+    else:
+        idx = change_points(values)
+        indexes, values, n = _indexes(t_s[idx], idx), values[idx], len(idx)
+    rec.send_columns(path, indexes=indexes, columns=rr.Scalars.columns(scalars=values))
+    return n
+
+
+def log_points_series(rec: rr.RecordingStream, path: str, name: str, color, t_s: np.ndarray,
+                      steps: np.ndarray, values: np.ndarray) -> None:
+    """Marks at chosen samples (a scalar series drawn as points, e.g. the crossings)."""
+    rec.log(path, rr.SeriesPoints(names=name, colors=color, markers="circle", marker_sizes=4.0),
+            static=True)
+    rec.send_columns(path, indexes=_indexes(t_s, steps),
+                     columns=rr.Scalars.columns(scalars=np.asarray(values, dtype=np.float64)))
+
+
+def log_text_events(rec: rr.RecordingStream, path: str, t_s: np.ndarray, steps: np.ndarray,
+                    texts: list[str], level: str = "INFO") -> None:
+    """One TextLog row per event, in one batch."""
+    if len(texts) == 0:
+        return
+    rec.send_columns(path, indexes=_indexes(t_s, steps),
+                     columns=rr.TextLog.columns(text=texts, level=[level] * len(texts)))
+
+
+def log_document(rec: rr.RecordingStream, path: str, markdown: str) -> None:
+    """A static markdown document."""
+    rec.log(path, rr.TextDocument(markdown, media_type=rr.MediaType.MARKDOWN), static=True)
+
+
+def _quat_xyzw(q_wxyz: np.ndarray) -> np.ndarray:
+    """MuJoCo's (w, x, y, z) as Rerun's (x, y, z, w)."""
+    q = np.asarray(q_wxyz, dtype=float)
+    return np.concatenate([q[..., 1:], q[..., :1]], axis=-1)
+
+
+def _rgba_u8(rgba) -> np.ndarray:
+    return np.clip(np.round(np.asarray(rgba, dtype=float) * 255.0), 0, 255).astype(np.uint8)
+
+
+def _rotmat(q_wxyz) -> np.ndarray:
+    w, x, y, z = (float(v) for v in q_wxyz)
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+        [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+        [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+    ])
+
+
+# Unit-cube faces other than the top, corners counter-clockwise seen from outside.
+_BOX_FACES = np.array([
+    [[-1, -1, -1], [-1, 1, -1], [1, 1, -1], [1, -1, -1]],   # -z
+    [[1, -1, -1], [1, 1, -1], [1, 1, 1], [1, -1, 1]],       # +x
+    [[-1, -1, -1], [-1, -1, 1], [-1, 1, 1], [-1, 1, -1]],   # -x
+    [[-1, 1, -1], [-1, 1, 1], [1, 1, 1], [1, 1, -1]],       # +y
+    [[-1, -1, -1], [1, -1, -1], [1, -1, 1], [-1, -1, 1]],   # -y
+], dtype=float)
+_BOX_NORMALS = np.array([[0, 0, -1], [1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0]], dtype=float)
+
+
+def _quads(corners: np.ndarray, normals: np.ndarray, colors: np.ndarray):
+    """Quads [Q, 4, 3] with one normal [Q, 3] and colour [Q, 4] each, as mesh arrays."""
+    q = len(corners)
+    tri = (np.array([[0, 1, 2], [0, 2, 3]])[None] + 4 * np.arange(q)[:, None, None]).reshape(-1, 3)
+    return (corners.reshape(-1, 3), tri, np.repeat(normals, 4, axis=0),
+            np.repeat(colors, 4, axis=0))
+
+
+def terrain_mesh(model) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The world body's geoms (the ground) as one triangle mesh.
+
+    Boxes (``segments`` terrain) become their six faces, the top face cut into strips of
+    about a metre coloured alternately (the arena's checker, so motion is visible); a
+    heightfield becomes its grid; a plane a quad.  Returns positions [V, 3], triangle
+    indices [T, 3] (uint32), vertex normals [V, 3] and vertex colours [V, 4] (uint8).
+    """
+    parts = []
+    for g in np.flatnonzero(model.geom_bodyid == 0):
+        kind = int(model.geom_type[g])
+        c = model.geom_pos[g].astype(float)
+        rot = _rotmat(model.geom_quat[g])
+        size = model.geom_size[g].astype(float)
+        if kind == _BOX:
+            hx, hy, hz = size[:3]
+            xs = np.linspace(-hx, hx, max(1, int(math.ceil(2.0 * hx))) + 1)
+            x0, x1 = xs[:-1], xs[1:]
+            top = np.stack([np.stack([x0, -hy + 0 * x0, hz + 0 * x0], -1),
+                            np.stack([x1, -hy + 0 * x1, hz + 0 * x1], -1),
+                            np.stack([x1, hy + 0 * x1, hz + 0 * x1], -1),
+                            np.stack([x0, hy + 0 * x0, hz + 0 * x0], -1)], axis=1)
+            top = top @ rot.T + c
+            parity = np.floor(0.5 * (top[:, 0, 0] + top[:, 1, 0])).astype(np.int64) % 2
+            parts.append(_quads(top, np.repeat(rot[:, 2][None], len(top), 0),
+                                TERRAIN_COLORS[parity]))
+            sides = (_BOX_FACES * size[:3]) @ rot.T + c
+            parts.append(_quads(sides, _BOX_NORMALS @ rot.T,
+                                np.repeat(TERRAIN_SIDE_COLOR[None], len(sides), 0)))
+        elif kind == _HFIELD:
+            h = int(model.geom_dataid[g])
+            nrow, ncol = int(model.hfield_nrow[h]), int(model.hfield_ncol[h])
+            rx, ry, zt, _ = (float(v) for v in model.hfield_size[h])
+            adr = int(model.hfield_adr[h])
+            elev = model.hfield_data[adr:adr + nrow * ncol].reshape(nrow, ncol) * zt
+            gx, gy = np.meshgrid(np.linspace(-rx, rx, ncol), np.linspace(-ry, ry, nrow))
+            world = np.stack([gx, gy, elev], axis=-1).reshape(-1, 3) @ rot.T + c
+            ij = np.arange(nrow * ncol).reshape(nrow, ncol)
+            a, b = ij[:-1, :-1].ravel(), ij[:-1, 1:].ravel()
+            cc, d = ij[1:, 1:].ravel(), ij[1:, :-1].ravel()
+            faces = np.concatenate([np.stack([a, b, cc], 1), np.stack([a, cc, d], 1)])
+            dzdx = np.gradient(elev, axis=1) / (2 * rx / max(ncol - 1, 1))
+            dzdy = np.gradient(elev, axis=0) / (2 * ry / max(nrow - 1, 1))
+            normals = np.stack([-dzdx, -dzdy, np.ones_like(elev)], -1).reshape(-1, 3)
+            normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+            parts.append((world, faces, normals @ rot.T,
+                          TERRAIN_COLORS[np.floor(world[:, 0]).astype(np.int64) % 2]))
+        elif kind == _PLANE:
+            hx = size[0] or 50.0  # 0 = infinite in MuJoCo: draw 50 m
+            hy = size[1] or 50.0
+            quad = np.array([[[-hx, -hy, 0], [hx, -hy, 0], [hx, hy, 0], [-hx, hy, 0]]])
+            parts.append(_quads(quad @ rot.T + c, rot[:, 2][None], TERRAIN_COLORS[:1]))
+    if not parts:
+        z = np.zeros((0, 3))
+        return z, np.zeros((0, 3), dtype=np.uint32), z, np.zeros((0, 4), dtype=np.uint8)
+    offsets = np.cumsum([0] + [len(p[0]) for p in parts[:-1]])
+    return (np.concatenate([p[0] for p in parts]),
+            np.concatenate([p[1] + o for p, o in zip(parts, offsets)]).astype(np.uint32),
+            np.concatenate([p[2] for p in parts]),
+            np.concatenate([p[3] for p in parts]))
+
+
+def log_terrain(rec: rr.RecordingStream, model, path: str = "world/terrain") -> None:
+    """The ground as one static Mesh3D."""
+    p, t, n, c = terrain_mesh(model)
+    if len(t):
+        rec.log(path, rr.Mesh3D(vertex_positions=p, triangle_indices=t, vertex_normals=n,
+                                vertex_colors=c), static=True)
+
+
+def robot_bodies(model) -> list[tuple[int, str]]:
+    """``(body id, entity name)`` of the non-world bodies that own a visible geom."""
+    out = []
+    seen = set()
+    for b in range(1, model.nbody):
+        geoms = [g for g in range(model.ngeom) if model.geom_bodyid[g] == b
+                 and model.geom_group[g] in VISIBLE_GROUPS]
+        if not geoms:
+            continue
+        name = _short(model.body(b).name) or f"body{b}"
+        if name in seen:
+            name = f"{name}_{b}"
+        seen.add(name)
+        out.append((b, name))
+    return out
+
+
+def _short(name: str) -> str:
+    """``rover/chassis`` -> ``chassis``: entity names without the attachment prefix."""
+    return name.rstrip("/").rsplit("/", 1)[-1].replace(" ", "_")
+
+
+def log_body_geoms(rec: rr.RecordingStream, model, body: int, path: str, tint=None) -> None:
+    """The visible geoms of one body, static, in the body's frame (one entity per geom)."""
+    for g in range(model.ngeom):
+        if model.geom_bodyid[g] != body or model.geom_group[g] not in VISIBLE_GROUPS:
+            continue
+        kind = int(model.geom_type[g])
+        size = model.geom_size[g].astype(float)
+        center = model.geom_pos[g].astype(float)
+        quat = _quat_xyzw(model.geom_quat[g])
+        color = _rgba_u8(model.geom_rgba[g])
+        if tint is not None and kind == _BOX:
+            color = np.array([*tint[:3], 255], dtype=np.uint8)
+        name = f"{path}/{_short(model.geom(g).name) or f'geom{g}'}"
+        if kind == _BOX:
+            arch = rr.Boxes3D(half_sizes=[size[:3]], centers=[center], quaternions=[quat],
+                              colors=[color], fill_mode="solid")
+        elif kind == _CYLINDER:
+            arch = rr.Cylinders3D(lengths=[2 * size[1]], radii=[size[0]], centers=[center],
+                                  quaternions=[quat], colors=[color], fill_mode="solid")
+        elif kind == _SPHERE:
+            arch = rr.Ellipsoids3D(half_sizes=[[size[0]] * 3], centers=[center],
+                                   quaternions=[quat], colors=[color], fill_mode="solid")
+        elif kind == _ELLIPSOID:
+            arch = rr.Ellipsoids3D(half_sizes=[size[:3]], centers=[center], quaternions=[quat],
+                                   colors=[color], fill_mode="solid")
+        elif kind == _CAPSULE:
+            # Rerun's capsule runs from its origin along +z; MuJoCo's is centred
+            start = center - _rotmat(model.geom_quat[g])[:, 2] * size[1]
+            arch = rr.Capsules3D(lengths=[2 * size[1]], radii=[size[0]], translations=[start],
+                                 quaternions=[quat], colors=[color], fill_mode="solid")
+        elif kind == _MESH:
+            m = int(model.geom_dataid[g])
+            va, vn = int(model.mesh_vertadr[m]), int(model.mesh_vertnum[m])
+            fa, fn = int(model.mesh_faceadr[m]), int(model.mesh_facenum[m])
+            verts = model.mesh_vert[va:va + vn] @ _rotmat(model.geom_quat[g]).T + center
+            arch = rr.Mesh3D(vertex_positions=verts, triangle_indices=model.mesh_face[fa:fa + fn],
+                             albedo_factor=color)
+        else:
+            continue
+        rec.log(name, arch, static=True)
+
+
+def log_body_poses(rec: rr.RecordingStream, path: str, t_s: np.ndarray, steps: np.ndarray,
+                   pos: np.ndarray, quat_wxyz: np.ndarray) -> None:
+    """One body's world pose over the pose samples, as one Transform3D column batch."""
+    rec.send_columns(path, indexes=_indexes(t_s, steps),
+                     columns=rr.Transform3D.columns(translation=pos,
+                                                    quaternion=_quat_xyzw(quat_wxyz)))
+
+
+def log_path(rec: rr.RecordingStream, path: str, t_s: np.ndarray, steps: np.ndarray,
+             xyz: np.ndarray, color) -> None:
+    """The path travelled: at each pose sample the segment from the previous one.
+
+    The blueprint shows this entity over all time up to the cursor, so the path grows as
+    the time cursor moves; one segment per row keeps it O(samples), not O(samples^2).
+    """
+    if len(xyz) < 2:
+        return
+    seg = np.stack([xyz[:-1], xyz[1:]], axis=1)
+    rec.log(path, rr.LineStrips3D.from_fields(colors=color, radii=0.02), static=True)
+    rec.send_columns(path, indexes=_indexes(t_s[1:], steps[1:]),
+                     columns=rr.LineStrips3D.columns(strips=seg))
+
+
+# -- one run --------------------------------------------------------------------------------------
+def _series_values(result: RunResult) -> dict[str, np.ndarray]:
+    tr = result.trace
+    vals = {"y": tr.y, "y_true": tr.y_true, "y_d": tr.y_d, "e": tr.y_true - tr.y_d, "u": tr.u,
+            "universe_lo": tr.universe_lo, "universe_hi": tr.universe_hi, "delta": tr.delta,
+            "mode": tr.mode, "events": tr.events, "crossings": tr.crossings}
+    for key in ("f_ff_n", "f_pd_n", "f_rc_n", "torque_nm", "saturated", "grade"):
+        if key in tr.extra:
+            vals[key] = tr.extra[key]
+    if "f_rc_n" in tr.extra:
+        g = 9.81 if result.model is None else float(-result.model.opt.gravity[2])
+        vals["grade_implied"] = tr.extra["f_rc_n"] / (result.summary["mass_kg"] * g)
+    return vals
+
+
+def _crossing_steps(crossings: np.ndarray) -> np.ndarray:
+    if len(crossings) == 0:
+        return np.zeros(0, dtype=np.int64)
+    return np.flatnonzero(np.diff(crossings, prepend=0) > 0)
+
+
+def log_run(rec: rr.RecordingStream, result: RunResult, *, ctl: str | None = None,
+            color_index: int = 0, lane_m: float = 0.0, shared: bool = True) -> None:
+    """Everything of one run; ``ctl`` adds the controller level of comparison paths.
+
+    ``shared`` logs the controller-independent series (set-point, grade truth, terrain);
+    a comparison logs them with its first run only.
+    """
+    tr = result.trace
+    plant = result.summary["plant"]
+    n = len(tr.t_s)
+    t = tr.t_s
+    table = _plant_series(plant)
+    values = _series_values(result)
+    suffix = f"/{ctl}" if ctl else ""
+    u_unit = "N" if plant == "rover" else "kW"
+    dense_index = _indexes(t, np.arange(n))
+    for key, s in table.items():
+        if key not in values or n == 0:
+            continue
+        v = np.asarray(values[key], dtype=np.float64)
+        if np.all(np.isnan(v)):
+            continue  # the controller has no such state
+        if s.shared and ctl:
+            if not shared:
+                continue
+            path = s.path
+            log_series_style(rec, path, s.name, [40, 40, 40])
+        elif ctl:
+            # one colour per controller across all plots; the legend says which
+            path = s.path + suffix
+            log_series_style(rec, path, ctl, PALETTE[color_index % len(PALETTE)])
+        else:
+            # a single run keeps Rerun's defaults: the legend shows the leaf name (with its
+            # unit) and each series gets its own colour, at no logging cost
+            path = s.path
+        log_scalar_series(rec, path, t, v, dense_index if s.dense else None)
+
+    # crossings of e = 0: points on the bracket plot and one text line each
+    cross = _crossing_steps(tr.crossings)
+    if len(cross):
+        out_key = "f_rc_n" if plant == "rover" else "u"
+        out = values[out_key]
+        u_tag = "n" if plant == "rover" else "kw"
+        color = PALETTE[color_index % len(PALETTE)] if ctl else [214, 39, 40]
+        log_points_series(rec, f"rc/bracket/crossings_{u_tag}{suffix}", ctl or "crossing",
+                          color, t[cross], cross, out[cross])
+        texts = [f"{ctl + ': ' if ctl else ''}crossing {int(tr.crossings[k])} of e = 0: output "
+                 f"{out[k]:.4g} {u_unit}, universe [{tr.universe_lo[k]:.4g}, "
+                 f"{tr.universe_hi[k]:.4g}], Delta {tr.delta[k]:.4g}" for k in cross]
+        log_text_events(rec, f"events/crossings{suffix}", t[cross], cross, texts)
+
+    # phase starts
+    starts = [(p["name"], p["start_s"], p.get("grade")) for p in result.summary["phases"]]
+    if starts and n and (shared or not ctl):
+        ks = np.array([int(np.searchsorted(t, s0 - 1e-12)) for _, s0, _ in starts])
+        ks = np.minimum(ks, n - 1)
+        texts = [f"phase {nm} starts" + (f" (grade {g:+.3f})" if g is not None else "")
+                 for nm, _, g in starts]
+        log_text_events(rec, "events/phases", t[ks], ks, texts)
+    if result.error:
+        k = max(n - 1, 0)
+        log_text_events(rec, f"events/stopped{suffix}", np.array([k * _dt(result)]),
+                        np.array([k]), [f"run stopped: {result.error}"], level="ERROR")
+
+    if plant == "rover" and result.model is not None:
+        _log_rover_scene(rec, result, ctl, color_index, lane_m, shared)
+
+
+def _dt(result: RunResult) -> float:
+    t = result.trace.t_s
+    return float(t[1] - t[0]) if len(t) > 1 else 0.0
+
+
+def _log_rover_scene(rec, result: RunResult, ctl, color_index, lane_m, shared) -> None:
+    model = result.model
+    tr = result.trace
+    if shared:
+        rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+        log_terrain(rec, model)
+    ks = tr.extra["pose_step"]
+    dt = float(model.opt.timestep)
+    tp = ks * dt
+    base = f"world/rover/{ctl}" if ctl else "world/rover"
+    tint = PALETTE[color_index % len(PALETTE)] if ctl else None
+    offset = np.array([0.0, lane_m, 0.0])
+    if "body_pos" in tr.extra and len(ks):
+        bp, bq = tr.extra["body_pos"], tr.extra["body_quat"]
+        for b, name in robot_bodies(model):
+            log_body_geoms(rec, model, b, f"{base}/{name}", tint)
+            log_body_poses(rec, f"{base}/{name}", tp, ks, bp[:, b] + offset, bq[:, b])
+    pose = tr.extra["pose"]
+    path_color = PALETTE[color_index % len(PALETTE)] if ctl else [214, 39, 40]
+    log_path(rec, f"world/path/{ctl}" if ctl else "world/path", tp, ks,
+             pose[:, :3] + offset, path_color)
+
+
+# -- documents ------------------------------------------------------------------------------------
+_PHASE_COLS = ("start_s", "end_s", "settling_time_s", "final_abs_error", "max_abs_error", "iae",
+               "ise", "itae", "overshoot", "rise_time_s", "control_tv", "events", "crossings")
+
+
+def _fmt(v) -> str:
+    if v is None:
+        return "-"
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    if isinstance(v, float):
+        return f"{v:.4g}"
+    return str(v)
+
+
+def metrics_markdown(summaries: Sequence[dict]) -> str:
+    """The final metrics of one or more runs as markdown tables."""
+    lines = []
+    for s in summaries:
+        lines.append(f"## {s['scenario']} · {s['controller']}")
+        if s.get("stopped"):
+            lines.append(f"\n**Stopped early:** {s['stopped']}\n")
+        run_fields = {k: v for k, v in s.items() if k not in ("phases",) and not isinstance(v, dict)}
+        lines += ["", "| run | value |", "|---|---|"]
+        lines += [f"| {k} | {_fmt(v)} |" for k, v in run_fields.items()]
+        if s["phases"]:
+            lines += ["", "| phase | " + " | ".join(_PHASE_COLS) + " |",
+                      "|---" * (len(_PHASE_COLS) + 1) + "|"]
+            for p in s["phases"]:
+                lines.append(f"| {p['name']} | " + " | ".join(_fmt(p.get(c)) for c in _PHASE_COLS)
+                             + " |")
+        lines.append("")
+    return "\n".join(lines)
+
+
+def parameters_markdown(result: RunResult, controllers: Sequence[str] | None = None) -> str:
+    """The scenario as data (after ``--set`` overrides) in a markdown document."""
+    scn = result.scenario
+    head = f"# {scn.name}\n\n{scn.description}\n\nplant: `{scn.plant}`, seed: {scn.seed}"
+    if controllers:
+        head += f", controllers compared: {', '.join(controllers)}"
+    data = json.dumps(parameters_document(scn), indent=2, default=str)
+    return f"{head}\n\n```json\n{data}\n```\n"
+
+
+# -- blueprint ------------------------------------------------------------------------------------
+def blueprint(plant: str, compare: bool = False, first_ctl: str | None = None) -> rrb.Blueprint:
+    """The default layout: the 3-D view (rover) beside stacked plots, documents in tabs."""
+    u = "n" if plant == "rover" else "kw"
+    bracket = rrb.TimeSeriesView(
+        origin="rc/bracket", name="RC-SMFLC: output inside its universe",
+        contents=["$origin/**", f"+ /{_output_path(plant)}/**"])
+    rc = rrb.Horizontal(
+        bracket,
+        rrb.Vertical(rrb.TimeSeriesView(origin=f"rc/delta_{u}", name="RC-SMFLC: Delta"),
+                     rrb.TimeSeriesView(origin="rc/state", name="RC-SMFLC: mode, events, crossings")),
+        column_shares=[2, 1], name="RC internals")
+    docs = rrb.Tabs(
+        rrb.TextDocumentView(origin="results/metrics", name="metrics"),
+        rrb.TextDocumentView(origin="scenario/parameters", name="scenario"),
+        rrb.TextLogView(origin="events", name="events"),
+    )
+    if plant == "rover":
+        speed_contents = (["+ $origin/v_true_mps/**", "+ $origin/v_d_mps"] if compare
+                          else ["$origin/**"])
+        plots = rrb.Vertical(
+            rrb.TimeSeriesView(origin="speed", name="speed (m/s)", contents=speed_contents),
+            rrb.TimeSeriesView(origin="force", name="forces (N)"),
+            rc,
+            rrb.TimeSeriesView(origin="grade", name="grade: truth vs F_RC / (m g)"),
+            rrb.Tabs(rrb.TimeSeriesView(origin="error", name="error (m/s)"),
+                     rrb.TimeSeriesView(origin="wheels", name="wheel torque (N m), saturated")),
+            row_shares=[2, 2, 2, 1.5, 1.5], name="plots")
+        track = f"world/rover/{first_ctl}/chassis" if compare and first_ctl else "world/rover/chassis"
+        scene = rrb.Spatial3DView(
+            origin="world", name="3-D scene",
+            eye_controls=rrb.EyeControls3D(tracking_entity=track),
+            overrides={"world/path/**" if compare else "world/path": rrb.VisibleTimeRanges(
+                timeline=TIME, start=rrb.TimeRangeBoundary.infinite(),
+                end=rrb.TimeRangeBoundary.cursor_relative())})
+        layout = rrb.Horizontal(rrb.Vertical(scene, docs, row_shares=[3, 1]), plots,
+                                column_shares=[1, 1])
+    else:
+        out_contents = (["+ $origin/y_true_k_per_s/**", "+ $origin/y_d_k_per_s"] if compare
+                        else ["$origin/**"])
+        plots = rrb.Vertical(
+            rrb.TimeSeriesView(origin="output", name="output y (K/s)", contents=out_contents),
+            rrb.TimeSeriesView(origin="input", name="input u (kW)"),
+            rrb.TimeSeriesView(origin="error", name="error (K/s)"),
+            rc, row_shares=[2, 1.5, 1, 2], name="plots")
+        layout = rrb.Horizontal(plots, docs, column_shares=[2, 1])
+    return rrb.Blueprint(layout, collapse_panels=False)
+
+
+# -- where it goes ---------------------------------------------------------------------------------
+def default_path(scenario: str, controller: str) -> Path:
+    """``recordings/<scenario>-<controller>.rrd`` (relative to the working directory).
+
+    A scenario's ``name`` can be any string: characters other than letters, digits and
+    ``._-`` become ``_`` so the name stays one file in ``recordings/``.
+    """
+    def safe(text: str) -> str:
+        return re.sub(r"[^A-Za-z0-9._-]", "_", text).strip(".") or "run"
+
+    return RECORDINGS_DIR / f"{safe(scenario)}-{safe(controller)}.rrd"
+
+
+def check_path(path: str | Path) -> Path:
+    """Validate a recording target before anything runs; ConfigError (field ``--rrd``) if not.
+
+    The name must end in ``.rrd`` (the viewer picks its loader by extension) and must not
+    be a directory; the nearest existing folder on its way must accept a new file, probed
+    by creating and removing a temporary file there: the only test that holds for every
+    user (root included) and file system.  Nothing is left behind; a missing folder is
+    created by :func:`write`, once the run has something to write.
+    """
+    p = Path(path)
+    if not str(path).strip() or p.suffix != ".rrd" or p.name == ".rrd":
+        raise ConfigError(f"--rrd: {str(path)!r} must be a file name ending in .rrd")
+    if p.is_dir():
+        raise ConfigError(f"--rrd: {p} is a directory")
+    folder = p.parent
+    while not folder.exists() and folder != folder.parent:
+        folder = folder.parent
+    if not folder.is_dir():
+        raise ConfigError(f"--rrd: {folder} is not a folder")
+    try:
+        fd, probe = tempfile.mkstemp(dir=folder, prefix=f".{p.name}.", suffix=".probe")
+    except OSError as exc:
+        raise ConfigError(f"--rrd: cannot write in {folder}: {exc.strerror}") from None
+    os.close(fd)
+    os.unlink(probe)
+    return p
+
+
+def connect_url(addr: str | None) -> str:
+    """``--connect [ADDR]``: a port or a ``rerun+http://HOST:PORT/proxy`` URL (ConfigError)."""
+    if addr is None or addr == "":
+        return DEFAULT_CONNECT_URL
+    if addr.isdigit():
+        return f"rerun+http://127.0.0.1:{int(addr)}/proxy"
+    u = urlparse(addr)
+    if u.scheme not in ("rerun", "rerun+http", "rerun+https") or u.path != "/proxy" or not u.hostname:
+        raise ConfigError(f"--connect: {addr!r} must be a port or a URL like {DEFAULT_CONNECT_URL}")
+    return addr
+
+
+def _listening(url: str, timeout_s: float = 1.0) -> bool:
+    u = urlparse(url)
+    port = u.port or (443 if u.scheme == "rerun+https" else DEFAULT_GRPC_PORT)
+    try:
+        with socket.create_connection((u.hostname, port), timeout=timeout_s):
+            return True
+    except OSError:
+        return False
+
+
+@dataclass
+class Viewers:
+    """Live viewers to send a recording to, besides (or instead of) the file.
+
+    ``spawn`` starts a native viewer on ``grpc_port``; ``connect`` is the URL of a running
+    one; ``serve`` hosts a gRPC server on ``grpc_port`` and the web viewer on ``web_port``
+    (the process then keeps serving until Ctrl-C, as Rerun's ``--serve`` does).
+    """
+
+    spawn: bool = False
+    connect: str | None = None
+    serve: bool = False
+    grpc_port: int = DEFAULT_GRPC_PORT
+    web_port: int = DEFAULT_WEB_PORT
+    #: the live stream while serving (dropping it would shut the server down)
+    live: object = None
+
+    @property
+    def any(self) -> bool:
+        return self.spawn or self.connect is not None or self.serve
+
+    def prepare(self) -> None:
+        """Start or check the viewers before the run (ConfigError if one is unusable)."""
+        if self.connect is not None and not _listening(self.connect):
+            raise ConfigError(f"--connect: no Rerun viewer listens at {self.connect} "
+                              f"(start one with `rerun`)")
+        if self.spawn:
+            url = f"rerun+http://127.0.0.1:{self.grpc_port}/proxy"
+            if not _listening(url, 0.2):
+                exe = _viewer_executable()
+                if exe is None:
+                    raise ConfigError("--spawn: no `rerun` viewer executable found")
+                # a throw-away stream: rerun's spawn() needs one to be enabled
+                tmp = rr.RecordingStream(APP_ID, recording_id=uuid.uuid4())
+                rr.sinks.spawn(port=self.grpc_port, connect=False, recording=tmp,
+                               executable_path=exe)
+                if not _listening(url):
+                    raise ConfigError("--spawn: the Rerun viewer did not start (no display?); "
+                                      "use --serve for the web viewer or open the file later")
+            self.connect = url
+
+
+def _viewer_executable() -> str | None:
+    import shutil
+    import sys
+
+    here = Path(sys.executable).parent / "rerun"
+    return str(here) if here.exists() else shutil.which("rerun")
+
+
+def _stream(name: str, recording_id: str) -> rr.RecordingStream:
+    rec = rr.RecordingStream(APP_ID, recording_id=recording_id)
+    rec.send_recording_name(name)
+    return rec
+
+
+def _log_all(rec: rr.RecordingStream, results: Sequence[RunResult], names: Sequence[str] | None):
+    compare = names is not None
+    if compare:
+        for i, (res, ctl) in enumerate(zip(results, names)):
+            lane = (i - 0.5 * (len(results) - 1)) * COMPARE_LANE_M
+            log_run(rec, res, ctl=ctl, color_index=i, lane_m=lane, shared=(i == 0))
+    else:
+        log_run(rec, results[0])
+    log_document(rec, "scenario/parameters", parameters_markdown(results[0], names))
+    log_document(rec, "results/metrics", metrics_markdown([r.summary for r in results]))
+
+
+class RecordingError(RuntimeError):
+    """The recording could not be written (no file was left at the target)."""
+
+
+def write(results: Sequence[RunResult], path: Path | None, viewers: Viewers | None = None,
+          names: Sequence[str] | None = None) -> Path | None:
+    """Send one run (``names`` None) or a comparison to ``path`` and/or live viewers.
+
+    The file is written to a hidden temporary file beside ``path`` and renamed once Rerun
+    has flushed and closed it; on any exception (Ctrl-C included) the temporary file is
+    removed, so ``path`` is either complete or untouched.  Rerun runs in strict mode here:
+    a rejected log call raises instead of leaving a silently incomplete file.  Returns
+    ``path`` (None if no file was asked for).
+
+    Raises
+    ------
+    RecordingError
+        The file could not be written (an OS error, or Rerun rejected the data).
+    KeyboardInterrupt
+        Passed on after the temporary file is removed.
+    """
+    viewers = viewers or Viewers()
+    first = results[0]
+    plant = first.summary["plant"]
+    title = (f"{first.summary['scenario']} · compare {', '.join(names)}" if names
+             else f"{first.summary['scenario']} · {first.summary['controller']}")
+    bp = blueprint(plant, compare=names is not None, first_ctl=names[0] if names else None)
+    rid = str(uuid.uuid4())
+    strict = rr.strict_mode()
+    rr.set_strict_mode(True)
+    try:
+        if path is not None:
+            _write_file(path, title, rid, bp, results, names)
+        if viewers.any:
+            _send_live(viewers, title, rid, bp, results, names)
+    finally:
+        rr.set_strict_mode(strict)
+    return path
+
+
+def _write_file(path: Path, title, rid, bp, results, names) -> None:
+    tmp = None
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+        os.close(fd)
+        # mkstemp makes the file private (0600); a recording gets the usual umask mode
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)
+        rec = _stream(title, rid)
+        rec.set_sinks(rr.FileSink(tmp), default_blueprint=bp)
+        _log_all(rec, results, names)
+        rec.flush()
+        rec.disconnect()  # closes the file: footer and manifest written
+        del rec
+        os.replace(tmp, path)
+        tmp = None
+    except KeyboardInterrupt:
+        raise
+    except Exception as exc:  # an OS error or rejected data: say so, leave nothing
+        raise RecordingError(f"cannot write the recording {path}: {exc}") from exc
+    finally:
+        if tmp is not None:
+            try:
+                os.unlink(tmp)
+            except OSError:
+                pass
+
+
+def _send_live(viewers: Viewers, title, rid, bp, results, names) -> None:
+    # A separate stream with the same recording id: a slow or missing viewer can neither
+    # delay nor spoil the file, and --serve keeps its server after the file is closed.
+    sinks = []
+    if viewers.connect is not None:
+        sinks.append(rr.GrpcSink(viewers.connect))
+    server = None
+    if viewers.serve:
+        server = rr.GrpcServerSink(port=viewers.grpc_port)
+        sinks.append(server)
+    live = _stream(title, rid)
+    live.set_sinks(*sinks, default_blueprint=bp)
+    _log_all(live, results, names)
+    try:
+        live.flush(timeout_sec=10.0)
+    except RuntimeError as exc:  # the viewer went away: the file is unaffected
+        print(f"rcsmflc: warning: live viewer: {exc}", flush=True, file=_stderr())
+    if server is not None:
+        rr.serve_web_viewer(web_port=viewers.web_port, open_browser=False,
+                            connect_to=server.uri)
+        viewers.live = live  # the caller keeps it (and so the server) alive while serving
+    else:
+        live.disconnect()
+
+
+def _stderr():
+    import sys
+
+    return sys.stderr
+
+
+def web_viewer_url(viewers: Viewers) -> str:
+    """Where ``--serve`` hosts the web viewer, connected to its gRPC server."""
+    return (f"http://127.0.0.1:{viewers.web_port}/?url="
+            f"rerun%2Bhttp%3A%2F%2F127.0.0.1%3A{viewers.grpc_port}%2Fproxy")

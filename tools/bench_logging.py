@@ -1,0 +1,97 @@
+"""What the Rerun recording costs: ``rover-uphill`` with and without it, in one process.
+
+    python tools/bench_logging.py [--scenario rover-uphill] [--repeats 5] [--set K=V ...] [--json]
+
+"Without" is ``runner.run(scn)`` (what ``rcsmflc run --no-rrd`` does); "with" is
+``runner.run(scn, bodies=True)`` (the extra pose sampling the 3-D view needs) followed by
+``recording.write`` to a ``.rrd`` file, flushed, closed and renamed (what ``rcsmflc run``
+does).  Both include building the MuJoCo model.  The two are interleaved, after one
+untimed warm-up of each (imports, Rerun's thread pools, first-touch allocations), and the
+medians are reported: the machine's other load hits both alike.  The cold first write of
+the process (Rerun starting its threads) is reported separately as ``cold_write_s``.
+
+With ``--json`` stdout holds one object ``{"run_s_without", "run_s_with", "ratio", ...}``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from rcsmflc import recording
+from rcsmflc import scenario as scenarios
+from rcsmflc.config import ConfigError
+from rcsmflc.runner import run
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--scenario", default="rover-uphill")
+    ap.add_argument("--repeats", type=int, default=5, help="timed runs of each (median)")
+    ap.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
+    ap.add_argument("--json", action="store_true")
+    args = ap.parse_args(argv)
+    if args.repeats < 1:
+        print("bench_logging: error: --repeats must be >= 1", file=sys.stderr)
+        return 2
+    try:
+        scn = scenarios.load(args.scenario, args.overrides)
+    except ConfigError as exc:
+        print(f"bench_logging: error: {exc}", file=sys.stderr)
+        return 2
+
+    with tempfile.TemporaryDirectory() as tmp:
+        target = Path(tmp) / "bench.rrd"
+
+        def without() -> float:
+            t0 = time.perf_counter()
+            run(scn)
+            return time.perf_counter() - t0
+
+        def with_recording() -> tuple[float, float]:
+            t0 = time.perf_counter()
+            result = run(scn, bodies=True)
+            t1 = time.perf_counter()
+            recording.write([result], target)
+            t2 = time.perf_counter()
+            return t2 - t0, t2 - t1
+
+        without()
+        _, cold_write = with_recording()  # warm-up; Rerun's first write starts its threads
+        size = target.stat().st_size
+        t_without, t_with, t_write = [], [], []
+        for _ in range(args.repeats):
+            t_without.append(without())
+            total, write = with_recording()
+            t_with.append(total)
+            t_write.append(write)
+
+    out = {
+        "scenario": scn.name,
+        "repeats": args.repeats,
+        "run_s_without": statistics.median(t_without),
+        "run_s_with": statistics.median(t_with),
+        "ratio": statistics.median(t_with) / statistics.median(t_without),
+        "write_s": statistics.median(t_write),
+        "cold_write_s": cold_write,
+        "rrd_bytes": size,
+        "all_s_without": t_without,
+        "all_s_with": t_with,
+    }
+    if args.json:
+        print(json.dumps(out))
+    else:
+        print(f"{scn.name}: run without recording {out['run_s_without']:.3f} s, with "
+              f"{out['run_s_with']:.3f} s (ratio {out['ratio']:.3f}; writing the file "
+              f"{out['write_s'] * 1e3:.1f} ms, the process's first write {cold_write * 1e3:.1f} ms, "
+              f"{size / 1e6:.1f} MB); medians of {args.repeats}, interleaved")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
