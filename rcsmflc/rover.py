@@ -92,6 +92,11 @@ def check_feasible(
         )
 
 
+# bound once: a module attribute lookup per physics step is measurable next to mj_step
+_mj_step1 = mujoco.mj_step1
+_mj_step2 = mujoco.mj_step2
+
+
 class RoverPlant:
     """Four-wheel rover on procedural terrain; input total force N, output forward speed m/s.
 
@@ -239,13 +244,13 @@ class RoverPlant:
         self.torque_nm = tau
         self._ctrl.fill(tau)
         d = self.data
-        t_before = d.time
-        mujoco.mj_step2(self.model, d)
-        mujoco.mj_step1(self.model, d)
-        self.steps += 1
+        m = self.model
+        _mj_step2(m, d)
+        _mj_step1(m, d)
+        self.steps = k = self.steps + 1
         # MuJoCo resets the data (time back to 0) on NaN/inf/huge qpos, qvel or qacc and counts
-        # a warning: a time that did not advance is the cheap test, the counters name the cause
-        if d.time <= t_before:
+        # a warning: a time behind the step count is the cheap test, the counters name the cause
+        if d.time < (k - 0.5) * self.dt_s:
             self._fault(self._warning_cause())
         if self._xmat.item(self._up_z_index) < FLIP_UP_Z:
             self._fault(
