@@ -303,6 +303,29 @@ def _quads(corners: np.ndarray, normals: np.ndarray, colors: np.ndarray):
             np.repeat(colors, 4, axis=0))
 
 
+def _box_meshes(centers, rots, halves):
+    """World-body boxes [B] as quads: top faces cut into ~1 m strips, then the other faces."""
+    n_strips = np.maximum(1, np.ceil(2.0 * halves[:, 0]).astype(np.int64))
+    box = np.repeat(np.arange(len(centers)), n_strips)
+    first = np.repeat(np.cumsum(n_strips) - n_strips, n_strips)
+    j = np.arange(len(box)) - first                    # strip index within its box
+    hx, hy, hz = halves[box, 0], halves[box, 1], halves[box, 2]
+    x0 = -hx + 2.0 * hx * j / n_strips[box]
+    x1 = -hx + 2.0 * hx * (j + 1) / n_strips[box]
+    local = np.stack([np.stack([x0, -hy, hz], -1), np.stack([x1, -hy, hz], -1),
+                      np.stack([x1, hy, hz], -1), np.stack([x0, hy, hz], -1)], axis=1)
+    top = np.einsum("sij,skj->ski", rots[box], local) + centers[box][:, None, :]
+    parity = np.floor(0.5 * (top[:, 0, 0] + top[:, 1, 0])).astype(np.int64) % 2
+    tops = _quads(top, rots[box][:, :, 2], TERRAIN_COLORS[parity])
+    faces = _BOX_FACES[None] * halves[:, None, None, :]             # [B, 5, 4, 3]
+    sides = np.einsum("bij,bfkj->bfki", rots, faces) + centers[:, None, None, :]
+    normals = np.einsum("bij,fj->bfi", rots, _BOX_NORMALS)
+    n = len(centers) * len(_BOX_FACES)
+    rest = _quads(sides.reshape(n, 4, 3), normals.reshape(n, 3),
+                  np.repeat(TERRAIN_SIDE_COLOR[None], n, 0))
+    return [tops, rest]
+
+
 def terrain_mesh(model) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """The world body's geoms (the ground) as one triangle mesh.
 
@@ -312,34 +335,25 @@ def terrain_mesh(model) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
     indices [T, 3] (uint32), vertex normals [V, 3] and vertex colours [V, 4] (uint8).
     """
     parts = []
-    for g in np.flatnonzero(model.geom_bodyid == 0):
+    world = np.flatnonzero(model.geom_bodyid == 0)
+    boxes = world[model.geom_type[world] == _BOX]
+    if len(boxes):
+        rots = np.stack([_rotmat(model.geom_quat[g]) for g in boxes])
+        parts += _box_meshes(model.geom_pos[boxes].astype(float), rots,
+                             model.geom_size[boxes, :3].astype(float))
+    for g in world:
         kind = int(model.geom_type[g])
         c = model.geom_pos[g].astype(float)
         rot = _rotmat(model.geom_quat[g])
         size = model.geom_size[g].astype(float)
-        if kind == _BOX:
-            hx, hy, hz = size[:3]
-            xs = np.linspace(-hx, hx, max(1, int(math.ceil(2.0 * hx))) + 1)
-            x0, x1 = xs[:-1], xs[1:]
-            top = np.stack([np.stack([x0, -hy + 0 * x0, hz + 0 * x0], -1),
-                            np.stack([x1, -hy + 0 * x1, hz + 0 * x1], -1),
-                            np.stack([x1, hy + 0 * x1, hz + 0 * x1], -1),
-                            np.stack([x0, hy + 0 * x0, hz + 0 * x0], -1)], axis=1)
-            top = top @ rot.T + c
-            parity = np.floor(0.5 * (top[:, 0, 0] + top[:, 1, 0])).astype(np.int64) % 2
-            parts.append(_quads(top, np.repeat(rot[:, 2][None], len(top), 0),
-                                TERRAIN_COLORS[parity]))
-            sides = (_BOX_FACES * size[:3]) @ rot.T + c
-            parts.append(_quads(sides, _BOX_NORMALS @ rot.T,
-                                np.repeat(TERRAIN_SIDE_COLOR[None], len(sides), 0)))
-        elif kind == _HFIELD:
+        if kind == _HFIELD:
             h = int(model.geom_dataid[g])
             nrow, ncol = int(model.hfield_nrow[h]), int(model.hfield_ncol[h])
             rx, ry, zt, _ = (float(v) for v in model.hfield_size[h])
             adr = int(model.hfield_adr[h])
             elev = model.hfield_data[adr:adr + nrow * ncol].reshape(nrow, ncol) * zt
             gx, gy = np.meshgrid(np.linspace(-rx, rx, ncol), np.linspace(-ry, ry, nrow))
-            world = np.stack([gx, gy, elev], axis=-1).reshape(-1, 3) @ rot.T + c
+            pts = np.stack([gx, gy, elev], axis=-1).reshape(-1, 3) @ rot.T + c
             ij = np.arange(nrow * ncol).reshape(nrow, ncol)
             a, b = ij[:-1, :-1].ravel(), ij[:-1, 1:].ravel()
             cc, d = ij[1:, 1:].ravel(), ij[1:, :-1].ravel()
@@ -348,8 +362,8 @@ def terrain_mesh(model) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
             dzdy = np.gradient(elev, axis=0) / (2 * ry / max(nrow - 1, 1))
             normals = np.stack([-dzdx, -dzdy, np.ones_like(elev)], -1).reshape(-1, 3)
             normals /= np.linalg.norm(normals, axis=1, keepdims=True)
-            parts.append((world, faces, normals @ rot.T,
-                          TERRAIN_COLORS[np.floor(world[:, 0]).astype(np.int64) % 2]))
+            parts.append((pts, faces, normals @ rot.T,
+                          TERRAIN_COLORS[np.floor(pts[:, 0]).astype(np.int64) % 2]))
         elif kind == _PLANE:
             hx = size[0] or 50.0  # 0 = infinite in MuJoCo: draw 50 m
             hy = size[1] or 50.0
@@ -445,19 +459,34 @@ def log_body_poses(rec: rr.RecordingStream, path: str, t_s: np.ndarray, steps: n
                                                     quaternion=_quat_xyzw(quat_wxyz)))
 
 
+#: pose samples per segment of the logged path: the trail grows in steps of this many
+#: samples (4 at 62.5 Hz = 64 ms, under the chassis at 4 m/s) for a quarter of the rows
+PATH_SAMPLES_PER_SEGMENT = 4
+
+
 def log_path(rec: rr.RecordingStream, path: str, t_s: np.ndarray, steps: np.ndarray,
              xyz: np.ndarray, color) -> None:
-    """The path travelled: at each pose sample the segment from the previous one.
+    """The path travelled, as short strips through consecutive pose samples.
 
     The blueprint shows this entity over all time up to the cursor, so the path grows as
-    the time cursor moves; one segment per row keeps it O(samples), not O(samples^2).
+    the time cursor moves; one strip per row keeps it O(samples), not O(samples^2).
     """
-    if len(xyz) < 2:
+    n = len(xyz)
+    if n < 2:
         return
-    seg = np.stack([xyz[:-1], xyz[1:]], axis=1)
+    m = PATH_SAMPLES_PER_SEGMENT
+    ends = np.arange(m, n, m)
+    if len(ends) == 0 or ends[-1] != n - 1:
+        ends = np.append(ends, n - 1)
+    # strip i runs through samples ends[i] - m .. ends[i]; the first and a short last strip
+    # repeat an end point instead (a zero-length piece draws nothing) so that all strips
+    # have m + 1 points and go to Rerun as one array
+    take = np.clip(ends[:, None] - np.arange(m, -1, -1)[None, :], 0, None)
+    take = np.maximum(take, np.concatenate([[0], ends[:-1]])[:, None])
+    strips = xyz[take]
     rec.log(path, rr.LineStrips3D.from_fields(colors=color, radii=0.02), static=True)
-    rec.send_columns(path, indexes=_indexes(t_s[1:], steps[1:]),
-                     columns=rr.LineStrips3D.columns(strips=seg))
+    rec.send_columns(path, indexes=_indexes(t_s[ends], steps[ends]),
+                     columns=rr.LineStrips3D.columns(strips=strips))
 
 
 # -- one run --------------------------------------------------------------------------------------
