@@ -51,6 +51,7 @@ Both plants::
     rc/state/crossings         crossings of e = 0 so far
     events/crossings           a TextLog line at every crossing (output, bracket, Delta)
     events/phases              a TextLog line at the start of every phase
+    events/stopped             why the run stopped early (fault or Ctrl-C), if it did
     scenario/parameters        the scenario as data (TextDocument, markdown)
     results/metrics            the run's JSON summary as tables (TextDocument, markdown)
 
@@ -62,14 +63,17 @@ at its events, costs a few hundred rows instead of one per physics step.  A seri
 NaN throughout (e.g. the universe of a law without one) is left out, and
 ``rc/bracket/crossings_*`` / ``events/crossings`` exist only if there was a crossing.
 
+An iterative-learning run (``ilc``) records its last trial.
+
 Comparison recordings (``rcsmflc compare``)
 -------------------------------------------
 The same paths with the controller's name as one more level: ``speed/v_true_mps/pid``,
 ``rc/state/mode/rcsmflc``, ``world/rover/pid/<body>/<geom>``, ``world/path/pid``; series
 that do not depend on the controller (``speed/v_d_mps``, ``grade/truth``,
-``output/y_d_k_per_s``) are logged once at their plain path.  Every controller has one
-colour in every plot.  On the rover each controller's robot and path are drawn shifted
-sideways by :data:`COMPARE_LANE_M` (display only: the terrain is constant across y).
+``output/y_d_k_per_s``) are logged once at their plain path, and the ``rc/`` series of a
+law without events (PID, SMC, ...) are left out.  Every controller has one colour in every
+plot.  On the rover each controller's robot and path are drawn shifted sideways by
+:data:`COMPARE_LANE_M` (display only: the terrain is constant across y).
 
 Writing
 -------
@@ -526,12 +530,15 @@ def log_run(rec: rr.RecordingStream, result: RunResult, *, ctl: str | None = Non
     suffix = f"/{ctl}" if ctl else ""
     u_unit = "N" if plant == "rover" else "kW"
     dense_index = _indexes(t, np.arange(n))
+    event_based = bool(n and (tr.events[-1] > 0 or tr.crossings[-1] > 0))
     for key, s in table.items():
         if key not in values or n == 0:
             continue
         v = np.asarray(values[key], dtype=np.float64)
         if np.all(np.isnan(v)):
             continue  # the controller has no such state
+        if ctl and s.path.startswith("rc/") and not event_based:
+            continue  # compared, a law without events would only add flat lines at 0
         if s.shared and ctl:
             if not shared:
                 continue
@@ -540,7 +547,7 @@ def log_run(rec: rr.RecordingStream, result: RunResult, *, ctl: str | None = Non
         elif ctl:
             # one colour per controller across all plots; the legend says which
             path = s.path + suffix
-            log_series_style(rec, path, ctl, PALETTE[color_index % len(PALETTE)])
+            log_series_style(rec, path, f"{ctl}: {s.name}", PALETTE[color_index % len(PALETTE)])
         else:
             # a single run keeps Rerun's defaults: the legend shows the leaf name (with its
             # unit) and each series gets its own colour, at no logging cost
@@ -673,7 +680,10 @@ def blueprint(plant: str, compare: bool = False, first_ctl: str | None = None) -
                           else ["$origin/**"])
         plots = rrb.Vertical(
             rrb.TimeSeriesView(origin="speed", name="speed (m/s)", contents=speed_contents),
-            rrb.TimeSeriesView(origin="force", name="forces (N)"),
+            # compared, the total force alone (one line per controller); F_RC is in the
+            # bracket plot
+            rrb.TimeSeriesView(origin="force", name="total force (N)" if compare else "forces (N)",
+                               contents=["+ $origin/total_n/**"] if compare else ["$origin/**"]),
             rc,
             rrb.TimeSeriesView(origin="grade", name="grade: truth vs F_RC / (m g)"),
             rrb.Tabs(rrb.TimeSeriesView(origin="error", name="error (m/s)"),

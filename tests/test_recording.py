@@ -435,6 +435,20 @@ def test_compare_json_is_the_table_as_data(capsys, tmp_path):
         assert set(r["phases"][0]) == {"name", *data["columns"]}
 
 
+def test_compare_with_a_failing_controller_exits_1_and_says_which(capsys, tmp_path):
+    """A comparison in which a controller's run faults still prints the table, that row
+    saying why, writes the recording (with what ran), and exits 1 naming the controller."""
+    path = tmp_path / "c.rrd"
+    capsys.readouterr()
+    rc = main(["compare", "rover-uphill", "--set", "rover.timestep_s=0.2", "--controllers",
+               "pid,none", "--rrd", str(path)])
+    out, err = capsys.readouterr()
+    assert rc == 1
+    assert out.count("stopped:") == 2 and "pid: run failed" in err and "none: run failed" in err
+    WRITTEN.append(path)
+    assert "speed/v_mps/pid" in read_rrd(path)
+
+
 @pytest.mark.parametrize("value,field", [("pid,nope", "--controllers"),
                                          ("pid,pid", "--controllers"), ("pid,", "--controllers")])
 def test_compare_bad_controller_list_exits_2(capsys, tmp_path, monkeypatch, value, field):
