@@ -86,15 +86,14 @@ truncated one; :func:`check_path` validates a target before anything runs.
 from __future__ import annotations
 
 import json
-import math
 import os
 import re
 import socket
 import tempfile
 import uuid
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Sequence
 from urllib.parse import urlparse
 
 import numpy as np
