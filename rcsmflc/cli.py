@@ -141,6 +141,11 @@ class Progress:
         self.stream.write(f"\r{text}" if self._tty else f"{text}\n")
         self.stream.flush()
 
+    @property
+    def shown(self) -> bool:
+        """Whether anything was printed (the run was long enough)."""
+        return self._shown
+
     def done(self) -> None:
         if self._shown and self._tty:
             self.stream.write("\n")
@@ -222,6 +227,9 @@ def _run(args) -> int:
     finally:
         if progress is not None:
             progress.done()
+    if progress is not None and progress.shown and path is not None:
+        # a long run makes a large file: say what the wait is for
+        print(f"rcsmflc: writing {path}", file=sys.stderr, flush=True)
     where = _write([result], path, viewers)
     result.summary["recording"] = where
     if result.error is not None:
