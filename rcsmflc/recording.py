@@ -576,17 +576,12 @@ def log_run(rec: rr.RecordingStream, result: RunResult, *, ctl: str | None = Non
                  for nm, _, g in starts]
         log_text_events(rec, "events/phases", t[ks], ks, texts)
     if result.error:
-        k = max(n - 1, 0)
-        log_text_events(rec, f"events/stopped{suffix}", np.array([k * _dt(result)]),
+        k = max(n - 1, 0)  # at the last step that made it into the trace
+        log_text_events(rec, f"events/stopped{suffix}", t[k:k + 1] if n else np.zeros(1),
                         np.array([k]), [f"run stopped: {result.error}"], level="ERROR")
 
     if plant == "rover" and result.model is not None:
         _log_rover_scene(rec, result, ctl, color_index, lane_m, shared)
-
-
-def _dt(result: RunResult) -> float:
-    t = result.trace.t_s
-    return float(t[1] - t[0]) if len(t) > 1 else 0.0
 
 
 def _log_rover_scene(rec, result: RunResult, ctl, color_index, lane_m, shared) -> None:
