@@ -10,6 +10,12 @@ untimed warm-up of each (imports, Rerun's thread pools, first-touch allocations)
 medians are reported: the machine's other load hits both alike.  The cold first write of
 the process (Rerun starting its threads) is reported separately as ``cold_write_s``.
 
+Wall times of a half-second run vary by +-15 % on a shared 2-core machine, more than the
+recording costs, so two steadier figures come with the ratio: ``write_fraction``, the
+median time of the write alone over the median run without it, and ``cpu_ratio``, the
+same ratio in process CPU time (all threads, Rerun's encoder included; other processes'
+load does not count).  Importing rerun (about 0.35 s, once per process) is in neither.
+
 With ``--json`` stdout holds one object ``{"run_s_without", "run_s_with", "ratio", ...}``.
 """
 
@@ -48,28 +54,31 @@ def main(argv: list[str] | None = None) -> int:
     with tempfile.TemporaryDirectory() as tmp:
         target = Path(tmp) / "bench.rrd"
 
-        def without() -> float:
-            t0 = time.perf_counter()
+        def without() -> tuple[float, float]:
+            c0, t0 = time.process_time(), time.perf_counter()
             run(scn)
-            return time.perf_counter() - t0
+            return time.perf_counter() - t0, time.process_time() - c0
 
-        def with_recording() -> tuple[float, float]:
-            t0 = time.perf_counter()
+        def with_recording() -> tuple[float, float, float]:
+            c0, t0 = time.process_time(), time.perf_counter()
             result = run(scn, bodies=True)
             t1 = time.perf_counter()
             recording.write([result], target)
             t2 = time.perf_counter()
-            return t2 - t0, t2 - t1
+            return t2 - t0, t2 - t1, time.process_time() - c0
 
         without()
-        _, cold_write = with_recording()  # warm-up; Rerun's first write starts its threads
+        _, cold_write, _ = with_recording()  # warm-up; Rerun's first write starts its threads
         size = target.stat().st_size
-        t_without, t_with, t_write = [], [], []
+        t_without, t_with, t_write, c_without, c_with = [], [], [], [], []
         for _ in range(args.repeats):
-            t_without.append(without())
-            total, write = with_recording()
+            wall, cpu = without()
+            t_without.append(wall)
+            c_without.append(cpu)
+            total, write, cpu = with_recording()
             t_with.append(total)
             t_write.append(write)
+            c_with.append(cpu)
 
     out = {
         "scenario": scn.name,
@@ -78,6 +87,10 @@ def main(argv: list[str] | None = None) -> int:
         "run_s_with": statistics.median(t_with),
         "ratio": statistics.median(t_with) / statistics.median(t_without),
         "write_s": statistics.median(t_write),
+        "write_fraction": statistics.median(t_write) / statistics.median(t_without),
+        "cpu_s_without": statistics.median(c_without),
+        "cpu_s_with": statistics.median(c_with),
+        "cpu_ratio": statistics.median(c_with) / statistics.median(c_without),
         "cold_write_s": cold_write,
         "rrd_bytes": size,
         "all_s_without": t_without,
@@ -87,9 +100,10 @@ def main(argv: list[str] | None = None) -> int:
         print(json.dumps(out))
     else:
         print(f"{scn.name}: run without recording {out['run_s_without']:.3f} s, with "
-              f"{out['run_s_with']:.3f} s (ratio {out['ratio']:.3f}; writing the file "
-              f"{out['write_s'] * 1e3:.1f} ms, the process's first write {cold_write * 1e3:.1f} ms, "
-              f"{size / 1e6:.1f} MB); medians of {args.repeats}, interleaved")
+              f"{out['run_s_with']:.3f} s (ratio {out['ratio']:.3f}); writing the file "
+              f"{out['write_s'] * 1e3:.1f} ms = {100 * out['write_fraction']:.1f} % of the run "
+              f"(first write of the process {cold_write * 1e3:.1f} ms, {size / 1e6:.1f} MB); CPU "
+              f"ratio {out['cpu_ratio']:.3f}; medians of {args.repeats}, interleaved")
     return 0
 
 
