@@ -11,6 +11,8 @@ previous sample (for anti-windup).  The error convention is ``e = y - y_d`` ever
 Every controller exposes the same inspection attributes so the runner and the recording
 treat them alike: ``mode`` (+1 increase, -1 decrease, 0 for laws without one), ``delta``,
 ``universe_lo``/``universe_hi`` (NaN where not applicable), ``events`` and ``crossings``.
+They change only together with ``events`` (an event is when a law acts), so the runner
+records them at those steps only.
 
 A non-finite measurement never reaches the plant: :meth:`Controller.update` holds the last
 output, counts the sample in ``held_nonfinite`` and the runner reports it (the JSON's

@@ -78,8 +78,8 @@ def run_rover(scn: Scenario, progress=None, *, partial: bool = False,
     max_steps = int(math.ceil(max_t / dt))
     pose_every = max(1, round(1.0 / (POSE_RATE_HZ * dt)))
 
-    rec = _Recorder()
-    f_ff, f_pd, f_rc, sat, xs = [], [], [], [], []
+    rec = _Recorder(ctl)
+    f_pd, f_rc, xs = [], [], []
     pose_k, pose_p = [], []
     body_p, body_q = [], []
     xpos, xquat = plant.data.xpos, plant.data.xquat
@@ -100,11 +100,9 @@ def run_rover(scn: Scenario, progress=None, *, partial: bool = False,
                 v_d, a_d = v_target, 0.0
             u = update(obs.y, v_d, a_d)
             obs = step(u)
-            rec.add(t, obs.y, obs.y_true, v_d, u, ctl)
-            f_ff.append(hyb.f_ff_n)
+            rec.add(obs.y, obs.y_true, u)
             f_pd.append(hyb.f_pd_n)
             f_rc.append(hyb.f_rc_n)
-            sat.append(plant.last_saturated)
             xs.append(obs.position_m)
             if k % pose_every == 0:
                 pose_k.append(k)
@@ -119,7 +117,7 @@ def run_rover(scn: Scenario, progress=None, *, partial: bool = False,
         if not partial:
             raise
         stop = exc
-        n = truncate(*rec.cols.values(), f_ff, f_pd, f_rc, sat, xs)
+        n = truncate(*rec.cols.values(), f_pd, f_rc, xs)
         # a pose sample belongs to a step that made it into the trace
         while pose_k and pose_k[-1] >= n:
             pose_k.pop()
@@ -127,21 +125,27 @@ def run_rover(scn: Scenario, progress=None, *, partial: bool = False,
     wall = time.perf_counter() - wall0
 
     x = np.asarray(xs)
+    u = np.asarray(rec.cols["u"])
+    # Derived once here rather than appended per step: the set-point and the feedforward are
+    # functions of time, saturation is the hybrid's clip at the force limits.
+    t_s = np.arange(len(x)) * dt
+    v_d = np.where(t_s < ramp_s, a_ramp * t_s, v_target)
+    a_d = np.where(t_s < ramp_s, a_ramp, 0.0)
     poses = np.asarray(pose_p).reshape(-1, 7)
     roll, pitch = roll_pitch_from_quat(poses[:, 3:])
     grade_pose = np.asarray(grade_at(poses[:, 0]))
     extra = {
         "x_m": x,
         "grade": np.asarray(grade_at(x)),
-        "f_ff_n": np.asarray(f_ff), "f_pd_n": np.asarray(f_pd), "f_rc_n": np.asarray(f_rc),
-        "saturated": np.asarray(sat, dtype=bool),
+        "f_ff_n": hyb.m_eff_kg * a_d, "f_pd_n": np.asarray(f_pd), "f_rc_n": np.asarray(f_rc),
+        "saturated": np.abs(u) >= plant.u_max,
         "pose_step": np.asarray(pose_k, dtype=np.int64), "pose": poses,
     }
     if bodies:
         nb = plant.model.nbody
         extra["body_pos"] = np.asarray(body_p, dtype=float).reshape(-1, nb, 3)
         extra["body_quat"] = np.asarray(body_q, dtype=float).reshape(-1, nb, 4)
-    extra["torque_nm"] = rec_u_to_torque(np.asarray(rec.cols["u"]), plant)
+    extra["torque_nm"] = rec_u_to_torque(u, plant)
     starts = list(profile.boundaries_m)
     phase_defs = []
     for i, b in enumerate(starts):
@@ -157,7 +161,7 @@ def run_rover(scn: Scenario, progress=None, *, partial: bool = False,
             continue
         name = seg_names[i] if i < len(seg_names) and seg_names[i] else f"segment-{i}"
         phases.append((name, a_idx, b_idx, grades[i]))
-    trace = rec.trace([(nm, a, b) for nm, a, b, _ in phases], extra)
+    trace = rec.trace([(nm, a, b) for nm, a, b, _ in phases], dt, v_d, extra)
     band = scn.metrics.band_abs if scn.metrics.band_abs is not None else (
         scn.metrics.band_rel * v_target)
     spans = [PhaseSpan(nm, a, b, band, {"grade": g}) for nm, a, b, g in phases]

@@ -139,14 +139,14 @@ def _run_welding(scn: Scenario, progress=None, partial: bool = False) -> RunResu
     for _, a, b in phases:
         rate[a] = rate[a + 1] if b - a > 1 else 0.0
     trials = getattr(ctl, "trials", 1)
-    rec = _Recorder()
+    rec = _Recorder(ctl)
     stop = None
     wall0 = time.perf_counter()
     try:
         for trial in range(trials):
             if trial:
                 ctl.end_trial()
-            rec = _Recorder()
+            rec = _Recorder(ctl)
             obs = plant.reset(scn.seed)
             ctl_update = ctl.update
             step = plant.step
@@ -154,7 +154,7 @@ def _run_welding(scn: Scenario, progress=None, partial: bool = False) -> RunResu
                 r = float(ref[k])
                 u = ctl_update(obs.y, r, float(rate[k]), plant.saturation)
                 obs = step(u)
-                rec.add(k * dt, obs.y, obs.y_true, r, u, ctl)
+                rec.add(obs.y, obs.y_true, u)
     except STOPS as exc:
         if not partial:
             raise
@@ -162,7 +162,7 @@ def _run_welding(scn: Scenario, progress=None, partial: bool = False) -> RunResu
         n = truncate(*rec.cols.values())
         phases = [(name, a, min(b, n)) for name, a, b in phases if a < n]
     wall = time.perf_counter() - wall0
-    trace = rec.trace(phases)
+    trace = rec.trace(phases, dt, ref)
     spans = [PhaseSpan(name, a, b, _band(scn, trace.y_d[a:b])) for name, a, b in phases]
     summary = summarize(scn, ctl, trace, spans, dt, wall, discrete=True, plant_name="welding")
     if trials > 1:
@@ -188,35 +188,53 @@ def _band(scn: Scenario, y_d: np.ndarray) -> float:
 
 
 class _Recorder:
-    """Collects one sample per step in lists (cheap appends), arrays at the end."""
+    """Per-step samples in lists (cheap appends), arrays at the end.
 
-    def __init__(self) -> None:
-        self.cols: dict[str, list] = {k: [] for k in (
-            "t_s", "y", "y_true", "y_d", "u", "mode", "delta", "universe_lo", "universe_hi",
-            "events", "crossings")}
-        c = self.cols
-        self._t, self._y, self._yt, self._r, self._u = c["t_s"], c["y"], c["y_true"], c["y_d"], c["u"]
-        self._m, self._d, self._lo, self._hi = c["mode"], c["delta"], c["universe_lo"], c["universe_hi"]
-        self._ev, self._cr = c["events"], c["crossings"]
+    Per step only what changes per step is kept (y, y_true, u and the caller's own lists);
+    the controller's inspection attributes change only when its ``events`` count does (see
+    :mod:`rcsmflc.controller`), so they are snapshot at those steps and forward-filled into
+    per-step arrays by :meth:`trace`.  Time and set-point are given to :meth:`trace` whole.
+    """
 
-    def add(self, t, y, yt, r, u, ctl) -> None:
-        self._t.append(t)
-        self._y.append(y)
-        self._yt.append(yt)
-        self._r.append(r)
-        self._u.append(u)
-        self._m.append(ctl.mode)
-        self._d.append(ctl.delta)
-        self._lo.append(ctl.universe_lo)
-        self._hi.append(ctl.universe_hi)
-        self._ev.append(ctl.events)
-        self._cr.append(ctl.crossings)
+    INSPECT = ("mode", "delta", "universe_lo", "universe_hi", "events", "crossings")
 
-    def trace(self, phases, extra=None) -> Trace:
+    def __init__(self, ctl) -> None:
+        self.cols: dict[str, list] = {"y": [], "y_true": [], "u": []}
+        self._y, self._yt, self._uu = (self.cols[k].append for k in ("y", "y_true", "u"))
+        self._ctl = ctl
+        self._last_events = None
+        self._snap_k: list[int] = []
+        self._snaps: list[tuple] = []
+        self._snap(0)
+
+    def _snap(self, k: int) -> None:
+        c = self._ctl
+        self._last_events = c.events
+        self._snap_k.append(k)
+        self._snaps.append((c.mode, c.delta, c.universe_lo, c.universe_hi, c.events, c.crossings))
+
+    def add(self, y: float, yt: float, u: float) -> None:
+        self._y(y)
+        self._yt(yt)
+        self._uu(u)
+        if self._ctl.events != self._last_events:
+            self._snap(len(self.cols["y"]) - 1)
+
+    def trace(self, phases, dt_s: float, y_d: np.ndarray, extra=None) -> Trace:
         arr = {k: np.asarray(v, dtype=float) for k, v in self.cols.items()}
+        n = len(arr["y"])
+        arr["t_s"] = np.arange(n) * dt_s
+        arr["y_d"] = np.asarray(y_d, dtype=float)[:n]
+        ks = np.asarray(self._snap_k, dtype=np.int64)
+        keep = ks < n
+        rows = [r for r, ok in zip(self._snaps, keep) if ok]
+        idx = np.searchsorted(ks[keep], np.arange(n), side="right") - 1
+        for j, name in enumerate(self.INSPECT):
+            col = np.asarray([r[j] for r in rows], dtype=float)
+            arr[name] = col[idx] if n else col[:0]
         for k in ("mode", "events", "crossings"):
             arr[k] = arr[k].astype(np.int64)
-        phase = np.zeros(len(arr["t_s"]), dtype=np.int64)
+        phase = np.zeros(n, dtype=np.int64)
         for i, (_, a, b) in enumerate(phases):
             phase[a:b] = i
         return Trace(**arr, phase=phase, extra=extra or {})
