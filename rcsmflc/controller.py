@@ -68,7 +68,7 @@ class Controller:
 
     def update(self, y: float, y_d: float, yd_rate: float = 0.0, saturation: int = 0) -> float:
         """One control update; returns the plant input, finite and within the limits."""
-        if not (math.isfinite(y) and math.isfinite(y_d) and math.isfinite(yd_rate)):
+        if (y - y) + (y_d - y_d) + (yd_rate - yd_rate) != 0.0:  # NaN if any is NaN or inf
             # Hold: a NaN/inf measurement must not reach the actuator nor the law's memory.
             self.held_nonfinite += 1
             return self.u
@@ -78,7 +78,11 @@ class Controller:
             self.held_nonfinite += 1
             return self.u
         # +-inf (an overflowing demand) saturates like any other demand past the limits.
-        self.u = u = self.u_max if u > self.u_max else (self.u_min if u < self.u_min else u)
+        if u > self.u_max:
+            u = self.u_max
+        elif u < self.u_min:
+            u = self.u_min
+        self.u = u
         return u
 
     def _update(self, y: float, y_d: float, yd_rate: float, saturation: int) -> float:

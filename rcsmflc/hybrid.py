@@ -46,6 +46,7 @@ class Hybrid:
                  kp: float, kd: float, dt_s: float, u_min: float, u_max: float,
                  derivative_filter_s: float = 0.05, speed_filter_s: float = 0.0) -> None:
         self.adaptive = adaptive
+        self._adaptive_update = adaptive.update  # bound once: called every physics step
         self.m_eff_kg = mass_kg + reflected_inertia_kg
         self.kp = kp
         self.kd = kd
@@ -66,16 +67,16 @@ class Hybrid:
             self.held_nonfinite += 1
             return self.f_n
         m = self.m_eff_kg
-        self.f_ff_n = m * a_d  # + I_R' v^2, zero for constant wheel inertia
+        f_ff = m * a_d  # + I_R' v^2, zero for constant wheel inertia
         v_f = self._v_f
         v_f = v if v_f != v_f else v_f + self._alpha_v * (v - v_f)
         self._v_f = v_f
         e = v_f - v_d
-        edot = self._de(e) if self.kd else 0.0
-        self.f_pd_n = -m * (self.kp * e + self.kd * edot)
+        f_pd = -m * (self.kp * e + self.kd * self._de(e)) if self.kd else -m * self.kp * e
         # The feedforward carries dv_d/dt, so the adaptive term sees a fixed set-point.
-        self.f_rc_n = self.adaptive.update(v, v_d, 0.0, self.saturation)
-        f = self.f_ff_n + self.f_pd_n + self.f_rc_n
+        f_rc = self._adaptive_update(v, v_d, 0.0, self.saturation)
+        self.f_ff_n, self.f_pd_n, self.f_rc_n = f_ff, f_pd, f_rc
+        f = f_ff + f_pd + f_rc
         if f >= self.u_max:
             self.saturation, f = 1, self.u_max
         elif f <= self.u_min:

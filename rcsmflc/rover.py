@@ -41,6 +41,10 @@ NOMINAL_SPEED_MPS = 4.2
 _PREFIX = "rover/"
 _WHEELS = ("wheel_fl", "wheel_fr", "wheel_rl", "wheel_rr")
 _NOISE_BLOCK = 4096
+#: a forward speed beyond this is a runaway simulation, not a robot (m/s)
+RUNAWAY_SPEED_MPS = 50.0
+#: MuJoCo's warning counters are read every this many steps (a cost per read of ~0.3 us)
+_WARN_EVERY = 64
 _WARNINGS = (
     (mujoco.mjtWarning.mjWARN_BADQACC, "bad qacc (MuJoCo mjWARN_BADQACC: accelerations diverged)"),
     (mujoco.mjtWarning.mjWARN_BADQVEL, "NaN/inf or huge qvel (MuJoCo mjWARN_BADQVEL)"),
@@ -172,6 +176,9 @@ class RoverPlant:
         dofs = [m.joint(_PREFIX + w).dofadr[0] for w in _WHEELS]
         self.reflected_inertia_kg = float(sum(m.dof_M0[d] for d in dofs)) / self.wheel_radius_m**2
         self.wheel_damping_nms = float(m.dof_damping[dofs[0]])
+        # Without the auto-reset a diverged state stays visible (NaN or runaway speed) to the
+        # cheap checks in step(); with it MuJoCo would silently restart the robot at the origin.
+        m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
         self.g = float(-m.opt.gravity[2])
         self.dt_s = float(m.opt.timestep)
         self.u_max = 4.0 * self.torque_limit_nm / self.wheel_radius_m
@@ -226,9 +233,9 @@ class RoverPlant:
         Raises
         ------
         PlantFault
-            ``u`` is NaN/inf (it never reaches the motors), or the state went bad: NaN/inf,
-            diverging accelerations, or the robot flipped.  The message names step, time and
-            cause.
+            ``u`` is NaN/inf (it never reaches the motors), or the state went bad: a NaN or
+            runaway speed, MuJoCo's bad qacc/qvel/qpos warnings (read every ``_WARN_EVERY``
+            steps), or the robot flipped.  The message names step, time and cause.
         """
         tau = u * self._r_over_4
         if tau - tau != 0.0:  # NaN or +-inf (inf - inf is NaN): must never reach data.ctrl
@@ -248,17 +255,15 @@ class RoverPlant:
         _mj_step2(m, d)
         _mj_step1(m, d)
         self.steps = k = self.steps + 1
-        # MuJoCo resets the data (time back to 0) on NaN/inf/huge qpos, qvel or qacc and counts
-        # a warning: a time behind the step count is the cheap test, the counters name the cause
-        if d.time < (k - 0.5) * self.dt_s:
-            self._fault(self._warning_cause())
+        v = self._sensordata.item(self._adr_v)
+        if not -RUNAWAY_SPEED_MPS < v < RUNAWAY_SPEED_MPS:  # also False for NaN
+            self._fault(f"forward speed is {v:.4g} m/s; {self._warning_cause()}")
         if self._xmat.item(self._up_z_index) < FLIP_UP_Z:
             self._fault(
                 f"robot flipped (chassis up-axis z = {self._xmat.item(self._up_z_index):.2f}"
                 f" < {FLIP_UP_Z})")
-        v = self._sensordata.item(self._adr_v)
-        if v - v != 0.0:  # only if MuJoCo's auto-reset is disabled
-            self._fault(f"forward speed is {v}; {self._warning_cause()}")
+        if k % _WARN_EVERY == 0 and self._warning_counts() != self._warn_counts:
+            self._fault(self._warning_cause())
         if self._noisy:
             i = self._noise_i
             if i == _NOISE_BLOCK:
@@ -333,10 +338,10 @@ class RoverPlant:
         causes = [text for (_, text), n, n0 in zip(_WARNINGS, counts, self._warn_counts)
                   if n > n0]
         self._warn_counts = counts
-        return "; ".join(causes) or "MuJoCo reset the simulation (state became invalid)"
+        return "; ".join(causes) or "the state became invalid"
 
     def _fault(self, cause: str, before: bool = False) -> None:
-        # time from the step count: after MuJoCo's own reset data.time is back at 0
+        # time from the step count: the state (and data.time) may be invalid by now
         k = self.steps + (1 if before else 0)
         t = self.steps * self.dt_s
         raise PlantFault(f"rover: step {k}, t = {t:.3f} s: {cause}")

@@ -92,6 +92,8 @@ def run_rover(scn: Scenario, progress=None, *, partial: bool = False,
     wall0 = time.perf_counter()
     k = 0
     try:
+        # Appends bound once: this loop runs once per physics step.
+        f_pd_add, f_rc_add, x_add, rec_add = f_pd.append, f_rc.append, xs.append, rec.add
         while k < max_steps and obs.position_m < x_end:
             t = k * dt
             if t < ramp_s:
@@ -100,19 +102,19 @@ def run_rover(scn: Scenario, progress=None, *, partial: bool = False,
                 v_d, a_d = v_target, 0.0
             u = update(obs.y, v_d, a_d)
             obs = step(u)
-            rec.add(obs.y, obs.y_true, u)
-            f_pd.append(hyb.f_pd_n)
-            f_rc.append(hyb.f_rc_n)
-            xs.append(obs.position_m)
+            rec_add(obs.y, obs.y_true, u)
+            f_pd_add(hyb.f_pd_n)
+            f_rc_add(hyb.f_rc_n)
+            x_add(obs.position_m)
             if k % pose_every == 0:
                 pose_k.append(k)
                 pose_p.append(pose_view.copy())
                 if bodies:  # only at the pose rate: the per-step path stays as lean as before
                     body_p.append(xpos.copy())
                     body_q.append(xquat.copy())
+                if progress is not None and len(pose_k) % 600 == 0:
+                    progress(obs.position_m / x_end)
             k += 1
-            if progress is not None and k % 5000 == 0:
-                progress(obs.position_m / x_end)
     except STOPS as exc:
         if not partial:
             raise
