@@ -72,7 +72,7 @@ class Hybrid:
         v_f = v if v_f != v_f else v_f + self._alpha_v * (v - v_f)
         self._v_f = v_f
         e = v_f - v_d
-        f_pd = -m * (self.kp * e + self.kd * self._de(e)) if self.kd else -m * self.kp * e
+        f_pd = -m * (self.kp * e + self.kd * self._de(e)) if self.kd else -m * (self.kp * e)
         # The feedforward carries dv_d/dt, so the adaptive term sees a fixed set-point.
         f_rc = self._adaptive_update(v, v_d, 0.0, self.saturation)
         self.f_ff_n, self.f_pd_n, self.f_rc_n = f_ff, f_pd, f_rc
