@@ -24,7 +24,6 @@ from rcsmflc import cli as cli_module
 from rcsmflc import controller as controllers
 from rcsmflc import scenario as scenarios
 
-REPO = Path(__file__).resolve().parent.parent
 
 # Controller updates are microseconds, but the first call of a test pays imports: no deadline.
 # No "explain" phase: its line tracing of a failing example costs tens of seconds per test.
@@ -90,13 +89,13 @@ def cli_json(cli):
 
 
 @pytest.fixture
-def run_cli():
+def run_cli(tmp_path):
     """Run ``python -m rcsmflc.cli ARGS...`` in a subprocess; returns the CompletedProcess."""
 
     def call(args: list[str]) -> subprocess.CompletedProcess:
         return subprocess.run(
             [sys.executable, "-m", "rcsmflc.cli", *args],
-            capture_output=True, text=True, cwd=REPO, timeout=120,
+            capture_output=True, text=True, cwd=tmp_path, timeout=120,
         )
 
     return call
@@ -123,3 +122,10 @@ def scenario_phases():
         return out
 
     return phases
+
+
+@pytest.fixture(autouse=True)
+def _recordings_in_tmp(tmp_path, monkeypatch):
+    """Runs write their default recording under ``recordings/`` of the working directory:
+    keep the test session's files out of the checkout."""
+    monkeypatch.chdir(tmp_path)
