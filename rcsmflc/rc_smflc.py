@@ -30,8 +30,10 @@ as a named parameter of :class:`RCParams`:
     diverging for a while after a correct reversal);
 ``expand_after_events`` / ``expand_factor``
     re-expansion: when the error keeps its sign and does not shrink by ``progress_ratio``
-    for this many events, the bracket no longer holds u* (the plant changed): delta grows
-    by ``expand_factor`` and the universe is re-centred ahead of u;
+    for this many events, the window decides: if the error grew measurably over it the
+    direction is wrong (R3/R4 judged over the window, where noise no longer hides it), else
+    the bracket no longer holds u* (the plant changed): delta grows by ``expand_factor``
+    and the universe is re-centred ahead of u;
 ``bracket_margin``
     the narrowed bracket is widened by this fraction of its width on each side, because
     with plant lag the values at a crossing straddle u* only approximately;
