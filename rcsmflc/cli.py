@@ -45,6 +45,9 @@ def _add_scenario_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                    help="override a scenario field by its dotted key (repeatable)")
     p.add_argument("--seed", type=int, help="random seed (noise, rolling terrain)")
+    p.add_argument("--robot", metavar="PATH.urdf",
+                   help="rover scenarios: drive this robot, a URDF (or an MJCF .xml), "
+                        "instead of rover.robot")
     p.add_argument("--json", action="store_true", help="print exactly one JSON object")
     p.add_argument("--quiet", action="store_true",
                    help="no progress and no summary line (the table or JSON still printed)")
@@ -209,11 +212,18 @@ def _serve_forever(viewers) -> None:
         print("rcsmflc: stopped serving", file=sys.stderr)
 
 
+def _robot_path(args) -> str | None:
+    """``--robot`` as an absolute path: relative to the working directory, as a user means it
+    (a scenario's ``rover.robot`` is relative to the checkout)."""
+    return None if args.robot is None else os.path.abspath(args.robot)
+
+
 # -- run --------------------------------------------------------------------------------------------
 def _run(args) -> int:
     from .runner import run
 
-    scn = scenarios.load(args.scenario, args.overrides, args.controller, args.seed)
+    scn = scenarios.load(args.scenario, args.overrides, args.controller, args.seed,
+                         _robot_path(args))
     path, viewers = _recording_target(args, scn.name, scn.controller_name)
     viewers.prepare()
     recording_wanted = path is not None or viewers.any
@@ -319,10 +329,11 @@ def _compare_names(args, scn) -> list[str]:
 def _compare(args) -> int:
     from .runner import run
 
-    scn0 = scenarios.load(args.scenario, args.overrides, None, args.seed)
+    robot = _robot_path(args)
+    scn0 = scenarios.load(args.scenario, args.overrides, None, args.seed, robot)
     names = _compare_names(args, scn0)
     # every controller's scenario is validated before anything runs
-    scns = [scenarios.load(args.scenario, args.overrides, n, args.seed) for n in names]
+    scns = [scenarios.load(args.scenario, args.overrides, n, args.seed, robot) for n in names]
     path, viewers = _recording_target(args, scn0.name, "compare")
     viewers.prepare()
     recording_wanted = path is not None or viewers.any

@@ -1,8 +1,9 @@
 """The MuJoCo rover as a :class:`~rcsmflc.plant.Plant`: input = total driving force, output = speed.
 
 The paper's model (49)-(51) is ``(m + I_R) dv/dt + I_R' v^2 + m g z'(s) = u`` with u the
-longitudinal force.  Here u (N) becomes four equal wheel torques ``tau = u r / 4``, clipped to
-the motors' limit, and MuJoCo does the rest: contacts, rolling, the terrain, the payload.
+longitudinal force.  Here u (N) becomes N equal wheel torques ``tau = u r / N`` (N the robot's
+wheel motors), clipped to the motors' limit, and MuJoCo does the rest: contacts, rolling, the
+terrain, the payload.  The robot is ``models/rover.xml`` or any URDF (:mod:`rcsmflc.robot`).
 Everything physical is read from the compiled model (mass, wheel radius, torque limit,
 inertias, gravity), never typed in twice.
 
@@ -32,6 +33,7 @@ import mujoco
 import numpy as np
 
 from rcsmflc.plant import Observation, PlantFault
+from rcsmflc.robot import MjcfRobot, UrdfRobot, load_robot
 from rcsmflc.terrain import DEFAULT_ROBOT_XML, GradeProfile, build_world
 
 #: chassis up-axis z-component below which the robot counts as flipped (60 deg of tilt)
@@ -39,7 +41,6 @@ FLIP_UP_Z = 0.5
 #: speed at which the rolling loss is evaluated by the feasibility check, m/s (paper: 4.2)
 NOMINAL_SPEED_MPS = 4.2
 _PREFIX = "rover/"
-_WHEELS = ("wheel_fl", "wheel_fr", "wheel_rl", "wheel_rr")
 _NOISE_BLOCK = 4096
 #: a forward speed beyond this is a runaway simulation, not a robot (m/s)
 RUNAWAY_SPEED_MPS = 50.0
@@ -102,7 +103,7 @@ _mj_step2 = mujoco.mj_step2
 
 
 class RoverPlant:
-    """Four-wheel rover on procedural terrain; input total force N, output forward speed m/s.
+    """Wheeled robot on procedural terrain; input total force N, output forward speed m/s.
 
     Parameters
     ----------
@@ -117,8 +118,10 @@ class RoverPlant:
         Extra mass on the chassis, unknown to the controller (not in ``nominal_mass_kg``).
     velocity_noise_std : float
         Standard deviation of the Gaussian noise added to the measured speed ``y``, m/s.
-    robot_xml : path
-        Rover MJCF.
+    robot : path or robot
+        The robot: a file (``models/rover.xml``, or a ``.urdf``) or a robot of
+        :func:`rcsmflc.robot.load_robot` (for a URDF with a wheel override).  Its wheels are
+        its motors (see :mod:`rcsmflc.robot`).
     roughness_m, friction
         Passed to :func:`rcsmflc.terrain.build_world`.
     require_feasible : bool
@@ -127,13 +130,17 @@ class RoverPlant:
     Attributes
     ----------
     dt_s, u_min, u_max : float
-        Sample period (s) and force limits ``-/+ 4 tau_max / r`` (N).
+        Sample period (s) and force limits ``-/+ N tau_max / r`` (N).
+    wheel_names : list of str
+        The driven wheels: the robot's motors, in model order (N = their number).
     wheel_radius_m, nominal_mass_kg, reflected_inertia_kg, torque_limit_nm, g : float
         Read from the compiled model; ``reflected_inertia_kg`` is I_R = sum of the wheels'
-        spin inertias / r^2 (the paper's I_R term).
+        spin inertias / r^2 (the paper's I_R term); ``torque_limit_nm`` is the smallest
+        motor limit (every wheel gets the same torque, so the weakest motor bounds them all).
     payload_kg, total_mass_kg : float
     wheel_damping_nms : float
-        Per-wheel joint damping, the model's rolling loss (``rolling_loss_n(v)``).
+        The wheels' joint damping summed, the model's rolling loss (``rolling_loss_n(v)``).
+    robot : rcsmflc.robot.MjcfRobot or rcsmflc.robot.UrdfRobot
     model, data : mujoco.MjModel, mujoco.MjData
     """
 
@@ -145,7 +152,7 @@ class RoverPlant:
         timestep_s: float = 0.002,
         payload_kg: float = 0.0,
         velocity_noise_std: float = 0.0,
-        robot_xml: str | Path = DEFAULT_ROBOT_XML,
+        robot: str | Path | MjcfRobot | UrdfRobot = DEFAULT_ROBOT_XML,
         *,
         roughness_m: float = 0.0,
         friction: float = 1.0,
@@ -156,32 +163,45 @@ class RoverPlant:
         self.profile = profile
         self.terrain_kind = terrain_kind
         self.velocity_noise_std = float(velocity_noise_std)
+        self.robot = robot if isinstance(robot, (MjcfRobot, UrdfRobot)) else load_robot(robot)
         self.mjcf_root = build_world(profile, terrain_kind, seed, timestep_s, payload_kg,
-                                     robot_xml, roughness_m=roughness_m, friction=friction)
+                                     self.robot.mjcf(), roughness_m=roughness_m,
+                                     friction=friction)
         self.model = m = mujoco.MjModel.from_xml_string(
             self.mjcf_root.to_xml_string(), assets=self.mjcf_root.get_assets())
         self.data = mujoco.MjData(m)
 
         # -- physical parameters, from the compiled model --------------------------------
-        acts = [m.actuator(_PREFIX + w) for w in _WHEELS]
-        limits = {float(a.ctrlrange[1]) for a in acts} | {float(-a.ctrlrange[0]) for a in acts}
-        if len(limits) != 1:
-            raise ValueError(f"robot_xml: wheel motors need one symmetric ctrlrange, got {limits}")
-        self.torque_limit_nm = limits.pop()
-        self.wheel_radius_m = float(m.geom(_PREFIX + _WHEELS[0]).size[0])
+        # the wheels are the robot's motors; each names its hinge's contact sphere and sensor
+        acts = [m.actuator(i) for i in range(m.nu) if m.actuator(i).name.startswith(_PREFIX)]
+        if not acts:
+            raise ValueError("robot: no wheel motors (one <motor> per wheel hinge)")
+        self.wheel_names = [a.name[len(_PREFIX):] for a in acts]
+        n = len(acts)
+        limits = []
+        for a in acts:
+            if float(a.ctrlrange[1]) != -float(a.ctrlrange[0]) or not a.ctrlrange[1] > 0.0:
+                raise ValueError(f"robot: motor {a.name[len(_PREFIX):]!r} needs a symmetric "
+                                 f"ctrlrange, got {a.ctrlrange.tolist()}")
+            limits.append(float(a.ctrlrange[1]))
+        self.torque_limit_nm = min(limits)
+        radii = {float(m.geom(a.name).size[0]) for a in acts}
+        if len(radii) != 1:
+            raise ValueError(f"robot: the wheels' contact spheres differ in radius: {sorted(radii)}")
+        self.wheel_radius_m = radii.pop()
         root_id = m.body(_PREFIX).id
         self.payload_kg = float(payload_kg)
         self.total_mass_kg = float(m.body_subtreemass[root_id])
         self.nominal_mass_kg = self.total_mass_kg - self.payload_kg
-        dofs = [m.joint(_PREFIX + w).dofadr[0] for w in _WHEELS]
+        dofs = [int(m.jnt_dofadr[a.trnid[0]]) for a in acts]
         self.reflected_inertia_kg = float(sum(m.dof_M0[d] for d in dofs)) / self.wheel_radius_m**2
-        self.wheel_damping_nms = float(m.dof_damping[dofs[0]])
+        self.wheel_damping_nms = float(sum(m.dof_damping[d] for d in dofs))
         # Without the auto-reset a diverged state stays visible (NaN or runaway speed) to the
         # cheap checks in step(); with it MuJoCo would silently restart the robot at the origin.
         m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
         self.g = float(-m.opt.gravity[2])
         self.dt_s = float(m.opt.timestep)
-        self.u_max = 4.0 * self.torque_limit_nm / self.wheel_radius_m
+        self.u_max = n * self.torque_limit_nm / self.wheel_radius_m
         self.u_min = -self.u_max
 
         # -- step-path handles: addresses and live views, looked up once -------------------
@@ -191,17 +211,18 @@ class RoverPlant:
         self._adr_v = adr("forward_vel")          # x component = forward speed
         self._adr_pos = adr("chassis_pos")
         self._adr_quat = adr("chassis_quat")
-        self._adr_wheels = [adr(w + "_vel") for w in _WHEELS]
+        self._adr_wheels = [adr(w + "_vel") for w in self.wheel_names]
         if self._adr_quat != self._adr_pos + 3:
-            raise ValueError("robot_xml: chassis_quat must follow chassis_pos in <sensor>")
-        self._chassis_id = m.body(_PREFIX + "chassis").id
+            raise ValueError("robot: chassis_quat must follow chassis_pos in <sensor>")
+        # the chassis is the body of the imu site (the robot's first body)
+        self._chassis_id = int(m.site_bodyid[m.site(_PREFIX + "imu").id])
         self._sensordata = self.data.sensordata
         self._xmat = self.data.xmat
         self._ctrl = self.data.ctrl
         self._up_z_index = self._chassis_id * 9 + 8  # xmat row-major: R[2,2]
         self.pose_view = self.data.sensordata[self._adr_pos:self._adr_pos + 7]
         self.pose_view.flags.writeable = False
-        self._r_over_4 = self.wheel_radius_m / 4.0
+        self._r_over_n = self.wheel_radius_m / n
 
         if require_feasible:
             self.check_feasible(profile)
@@ -228,7 +249,7 @@ class RoverPlant:
         return Observation(v + self._next_noise(), v, self._sensordata.item(self._adr_pos))
 
     def step(self, u: float) -> Observation:
-        """Apply total force ``u`` (N) as four equal wheel torques for one physics step.
+        """Apply total force ``u`` (N) as N equal wheel torques for one physics step.
 
         Raises
         ------
@@ -237,7 +258,7 @@ class RoverPlant:
             runaway speed, MuJoCo's bad qacc/qvel/qpos warnings (read every ``_WARN_EVERY``
             steps), or the robot flipped.  The message names step, time and cause.
         """
-        tau = u * self._r_over_4
+        tau = u * self._r_over_n
         if tau - tau != 0.0:  # NaN or +-inf (inf - inf is NaN): must never reach data.ctrl
             self._fault(f"input u = {u} is not finite (not applied to the motors)", before=True)
         if tau > self.torque_limit_nm:
@@ -305,8 +326,27 @@ class RoverPlant:
         """Chassis y (lateral drift from the start line), m."""
         return self._sensordata.item(self._adr_pos + 1)
 
+    def wheel_torque_nm(self, u) -> np.ndarray:
+        """Per-wheel torque (N m) that total force(s) ``u`` (N) give, clipped as :meth:`step` does."""
+        return np.clip(np.asarray(u, dtype=float) * self._r_over_n, -self.torque_limit_nm,
+                       self.torque_limit_nm)
+
+    def visual_bodies(self) -> list[tuple[int, str, list]] | None:
+        """``(body id, link name, [VisualMesh])`` per link with visuals, the chassis first, for
+        a URDF robot (its visual geometry, from yourdfpy's trimesh scene); None for an MJCF
+        robot, whose visible geoms are in the model."""
+        visuals = self.robot.visuals()
+        if visuals is None:
+            return None
+        by_link: dict[str, list] = {}
+        for v in visuals:
+            by_link.setdefault(v.link, []).append(v)
+        bodies = [(self.model.body(_PREFIX + link).id, link, meshes)
+                  for link, meshes in by_link.items()]
+        return sorted(bodies, key=lambda b: b[0])
+
     def wheel_speeds_rad_s(self) -> list[float]:
-        """Wheel joint velocities fl, fr, rl, rr, rad/s."""
+        """Wheel joint velocities in the order of ``wheel_names``, rad/s."""
         return [self._sensordata.item(a) for a in self._adr_wheels]
 
     # -- model facts -----------------------------------------------------------------------
@@ -314,7 +354,7 @@ class RoverPlant:
     def rolling_loss_n(self, speed_mps: float) -> float:
         """Longitudinal force the wheel damping costs at ``speed_mps`` (rolling without slip)."""
         r = self.wheel_radius_m
-        return 4.0 * self.wheel_damping_nms * (speed_mps / r) / r
+        return self.wheel_damping_nms * (speed_mps / r) / r
 
     def check_feasible(self, profile: GradeProfile | None = None,
                        speed_mps: float = NOMINAL_SPEED_MPS) -> None:

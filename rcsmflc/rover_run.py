@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -16,6 +17,7 @@ from . import controller as controllers
 from .config import ConfigError
 from .hybrid import Hybrid
 from .metrics import PhaseSpan, rms
+from .robot import load_robot
 from .rover import RoverPlant, roll_pitch_from_quat
 from .runner import STOPS, RunResult, _Recorder, stop_message, summarize, truncate
 from .scenario import ROOT, Scenario
@@ -37,11 +39,14 @@ def build_profile(scn: Scenario):
 
 
 def build_plant(scn: Scenario) -> RoverPlant:
-    """The MuJoCo rover on the scenario's terrain (ConfigError for an impossible setup)."""
-    robot = ROOT / scn.rover.robot if not scn.rover.robot.startswith("/") else scn.rover.robot
+    """The scenario's robot on its terrain (ConfigError for an impossible setup or a bad
+    robot file: a URDF is parsed and checked before anything is built)."""
+    r = scn.rover
+    path = ROOT / r.robot if not r.robot.startswith("/") else Path(r.robot)
     try:
-        return RoverPlant(build_profile(scn), scn.terrain.kind, scn.seed, scn.rover.timestep_s,
-                          scn.rover.payload_kg, scn.noise.velocity_std, robot,
+        robot = load_robot(path, r.wheel_radius_m, r.wheels)
+        return RoverPlant(build_profile(scn), scn.terrain.kind, scn.seed, r.timestep_s,
+                          r.payload_kg, scn.noise.velocity_std, robot,
                           roughness_m=scn.terrain.roughness_m)
     except ValueError as exc:
         raise ConfigError(str(exc)) from None
@@ -147,7 +152,7 @@ def run_rover(scn: Scenario, progress=None, *, partial: bool = False,
         nb = plant.model.nbody
         extra["body_pos"] = np.asarray(body_p, dtype=float).reshape(-1, nb, 3)
         extra["body_quat"] = np.asarray(body_q, dtype=float).reshape(-1, nb, 4)
-    extra["torque_nm"] = rec_u_to_torque(u, plant)
+    extra["torque_nm"] = plant.wheel_torque_nm(u)
     starts = list(profile.boundaries_m)
     phase_defs = []
     for i, b in enumerate(starts):
@@ -189,7 +194,3 @@ def run_rover(scn: Scenario, progress=None, *, partial: bool = False,
                          interrupted=isinstance(stop, KeyboardInterrupt))
     return RunResult(summary, trace, scn, model=plant.model)
 
-
-def rec_u_to_torque(u: np.ndarray, plant: RoverPlant) -> np.ndarray:
-    """Per-wheel torque (N m) the plant applied for each total force (same clip as the plant)."""
-    return np.clip(u * plant.wheel_radius_m / 4.0, -plant.torque_limit_nm, plant.torque_limit_nm)

@@ -7,7 +7,7 @@ A scenario names its plant and holds one section per concern::
     [[phases]]    set-point segments: name, duration_s, start, end       (welding plant)
     [terrain]     kind, transition_m, [[terrain.segments]] length_m/grade (rover)
     [speed]       target_mps, ramp_s                                      (rover)
-    [rover]       timestep_s, payload_kg, robot                           (rover)
+    [rover]       timestep_s, payload_kg, robot (.xml | .urdf), wheel overrides (rover)
     [noise]       velocity_std                                            (rover)
     [hybrid]      kp, kd of the hybrid PD + feedforward structure         (rover)
     [controller]  name, the RC-SMFLC parameters, and one sub-table per baseline
@@ -109,17 +109,22 @@ class SpeedSection:
 
 @dataclass
 class RoverSection:
-    """The rover plant: physics timestep (s), payload the controller does not know (kg)."""
+    """The rover plant: physics timestep (s), payload the controller does not know (kg), the
+    robot (an MJCF ``.xml`` or a ``.urdf``, relative to the checkout), and for a URDF the
+    wheels' radius (m; 0 = from their collision geometry) and joints (empty = detected)."""
 
     timestep_s: float = 0.002
     payload_kg: float = 0.0
     robot: str = "models/rover.xml"
+    wheel_radius_m: float = 0.0
+    wheels: list[str] = field(default_factory=list)
     max_duration_s: float = 0.0
 
     def validate(self) -> None:
         require(self.timestep_s > 0, "timestep_s", f"must be > 0, got {self.timestep_s}")
         require(self.payload_kg >= 0, "payload_kg", f"must be >= 0, got {self.payload_kg}")
         require(self.max_duration_s >= 0, "max_duration_s", "must be >= 0 (0 = from the profile)")
+        require(self.wheel_radius_m >= 0, "wheel_radius_m", "must be >= 0 (0 = from the URDF)")
 
 
 @dataclass
@@ -301,8 +306,11 @@ def apply_override(data: dict, assignment: str) -> None:
 
 
 def load(ref: str, overrides: list[str] | tuple[str, ...] = (), controller: str | None = None,
-         seed: int | None = None) -> Scenario:
-    """Load, override and validate a scenario; raises :class:`ConfigError` on bad input."""
+         seed: int | None = None, robot: str | None = None) -> Scenario:
+    """Load, override and validate a scenario; raises :class:`ConfigError` on bad input.
+
+    ``robot`` (the CLI's ``--robot``) replaces ``rover.robot`` and is for rover scenarios only.
+    """
     data, _ = load_raw(ref)
     data = copy.deepcopy(data)
     for assignment in overrides:
@@ -311,6 +319,11 @@ def load(ref: str, overrides: list[str] | tuple[str, ...] = (), controller: str 
         data.setdefault("controller", {})["name"] = controller
     if seed is not None:
         data["seed"] = seed
+    if robot is not None:
+        if data.get("plant", "welding") != "rover":
+            raise ConfigError(f"--robot: scenario {data['name']!r} is not a rover scenario "
+                              f"(plant = {data.get('plant', 'welding')!r})")
+        data.setdefault("rover", {})["robot"] = robot
     _reject_nonfinite(data, "")
     return build(Scenario, data)
 

@@ -55,6 +55,7 @@ from bisect import bisect_right
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import mujoco
 import numpy as np
 from dm_control import mjcf
 
@@ -398,7 +399,7 @@ def build_world(
     seed: int = 0,
     timestep_s: float = 0.002,
     payload_kg: float = 0.0,
-    robot_xml: str | Path = DEFAULT_ROBOT_XML,
+    robot: str | Path | mjcf.RootElement = DEFAULT_ROBOT_XML,
     *,
     roughness_m: float = 0.0,
     friction: float = 1.0,
@@ -414,8 +415,9 @@ def build_world(
     payload_kg : float
         Extra mass rigidly fixed at the chassis centre (unknown to the controller);
         0 adds no body.
-    robot_xml : path
-        The rover MJCF (no free joint; its chassis body is ``chassis``).
+    robot : path or dm_control.mjcf.RootElement
+        The rover MJCF, as a file or an element (used up: the world adopts it): no free
+        joint, its first body the chassis (see :mod:`rcsmflc.robot` for the rest).
     friction : float
         Sliding friction of ground and wheels (MuJoCo takes the larger of the two, so both
         are set).
@@ -437,9 +439,10 @@ def build_world(
     arena.option.cone = "elliptic"
     arena.option.impratio = 10
 
-    robot = mjcf.from_path(str(robot_xml))
+    if not isinstance(robot, mjcf.RootElement):
+        robot = mjcf.from_path(str(robot))
     robot.model = "rover"
-    chassis = robot.find("body", "chassis")
+    chassis = robot.worldbody.body[0]
     if payload_kg > 0.0:
         payload = chassis.add("body", name="payload")
         payload.add("geom", name="payload", type="box", size=[0.1, 0.1, 0.03], mass=payload_kg,
@@ -448,11 +451,11 @@ def build_world(
     for geom in wheels:
         geom.friction = [friction, 0.005, 0.0001]
 
-    size = wheels[0].size if wheels[0].size is not None else wheels[0].dclass.geom.size
-    r = float(size[0])
     theta = math.atan(profile.grade_at(START_X_M))
-    # wheels (spheres of radius r around the axles, at chassis height) clear the local plane
-    z0 = profile.height_at(START_X_M) + (r + START_CLEARANCE_M) / math.cos(theta)
+    # the lowest point of the robot (the wheels' bottom, for the rover r below the chassis
+    # origin) clears the local plane
+    depth_m = depth_below_chassis_m(robot)
+    z0 = profile.height_at(START_X_M) + (depth_m + START_CLEARANCE_M) / math.cos(theta)
     frame = arena.attach(robot)
     frame.pos = [START_X_M, 0.0, z0]
     frame.quat = [math.cos(0.5 * theta), 0.0, -math.sin(0.5 * theta), 0.0]
@@ -460,10 +463,40 @@ def build_world(
     return arena
 
 
+def depth_below_chassis_m(robot: mjcf.RootElement) -> float:
+    """How far the robot's lowest ground-touching point lies below the chassis origin, m.
+
+    Measured along the chassis -z axis on the robot compiled alone (chassis fixed, joints at
+    zero): exact for spheres, the geom's bounding box for other shapes (a little high for a
+    tilted cylinder, never low).  Only geoms that collide with the ground count.
+    """
+    model = mujoco.MjModel.from_xml_string(robot.to_xml_string(), robot.get_assets())
+    data = mujoco.MjData(model)
+    mujoco.mj_kinematics(model, data)
+    chassis = 1  # the robot's first body (the world is 0)
+    rot_c = data.xmat[chassis].reshape(3, 3)
+    depth = -math.inf
+    for g in range(model.ngeom):
+        # the ground has contype = conaffinity = 1
+        if not (model.geom_contype[g] & 1 or model.geom_conaffinity[g] & 1):
+            continue
+        rot = rot_c.T @ data.geom_xmat[g].reshape(3, 3)           # geom axes, chassis frame
+        z = float(rot_c[:, 2] @ (data.geom_xpos[g] - data.xpos[chassis]))
+        if model.geom_type[g] == mujoco.mjtGeom.mjGEOM_SPHERE:
+            low = z - float(model.geom_size[g, 0])
+        else:
+            center, half = model.geom_aabb[g, :3], model.geom_aabb[g, 3:]
+            low = z + float(rot[2] @ center) - float(np.abs(rot[2]) @ half)
+        depth = max(depth, -low)
+    if depth == -math.inf:
+        raise ValueError("robot: no geom touches the ground (every contype/conaffinity is 0)")
+    return depth
+
+
 def _wheel_contact_geoms(robot: mjcf.RootElement) -> list:
     """The geoms of class ``wheel_contact``: the spheres the wheels touch the ground with."""
     geoms = [g for g in robot.find_all("geom")
              if g.dclass is not None and g.dclass.dclass == "wheel_contact"]
     if not geoms:
-        raise ValueError("robot_xml has no geom of class 'wheel_contact' (the wheel spheres)")
+        raise ValueError("robot: no geom of class 'wheel_contact' (the wheel spheres)")
     return geoms

@@ -55,7 +55,7 @@ def drive(plant: RoverPlant, profile: GradeProfile) -> dict:
 def time_steps(plant: RoverPlant, u: np.ndarray, repeats: int = 5) -> tuple[float, float]:
     """Best-of-``repeats`` µs per bare mj_step and per RoverPlant.step, same torque sequence."""
     m, d = plant.model, plant.data
-    taus = (u * plant.wheel_radius_m / 4.0).tolist()
+    taus = plant.wheel_torque_nm(u).tolist()
     us = u.tolist()
     bare, stepped = [], []
     for _ in range(repeats):

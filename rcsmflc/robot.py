@@ -1,0 +1,589 @@
+"""Robots for the rover plant: an MJCF file, or a URDF parsed and checked with yourdfpy.
+
+Both sources end as the same MJCF robot element (a dm_control ``mjcf.RootElement``, no free
+joint), which :func:`rcsmflc.terrain.build_world` attaches to the arena; the plant
+(:class:`rcsmflc.rover.RoverPlant`) reads everything physical from the compiled model.  The
+contract a robot element meets (``models/rover.xml`` by hand, a URDF by :class:`UrdfRobot`):
+
+* its first top-level body is the chassis, with a site ``imu`` at the chassis origin;
+* every ``<motor>`` drives one wheel's hinge; the motor, the hinge and the wheel's contact
+  geom (a sphere of the wheel radius, default class ``wheel_contact``) share the wheel's
+  name, positive torque rolls the robot towards the chassis' +x;
+* sensors ``forward_vel`` (velocimeter at ``imu``), ``chassis_pos`` then ``chassis_quat``
+  (frame sensors of ``imu``) and ``<wheel>_vel`` (jointvel) for every wheel.
+
+URDF to MJCF (:class:`UrdfRobot`)
+---------------------------------
+Frames follow REP-103 (x forward, y left, z up at the root link).  One body per link, named
+after it, posed by its joint's origin; continuous and revolute joints become hinges, prismatic
+ones slides, fixed joints weld (no joint); each link's ``<inertial>`` becomes the body's
+inertia, so the geoms carry no mass.  Collision geometry becomes geoms (boxes, cylinders,
+spheres, meshes as their vertices) that touch the ground but not each other: a URDF's collision
+shapes often overlap, and ROS simulators ignore self-collision by default too.  A wheel touches
+the ground through a sphere of its radius at its collision shape's centre (one contact point,
+as ``models/rover.xml`` does; a cylinder's line contact rocks the chassis).  Joint damping and
+friction come from ``<dynamics>``; joints other than the wheels are passive.  Visual geometry
+stays out of the physics: :meth:`UrdfRobot.visuals` gives it, from yourdfpy's trimesh scene,
+for the recording.
+
+Wheel detection
+---------------
+The driven wheels are the continuous joints whose parent link is the chassis (the root link,
+or a link fixed to it) and whose axis is lateral (within ``LATERAL_TOLERANCE_DEG`` of the
+chassis y axis); each one's radius is that of its child link's collision cylinder (coaxial
+with the joint) or sphere, the largest if there are several.  A caster's swivelling wheel is
+not on the chassis, a lidar's spin axis is not lateral: neither is driven.  When the guess
+is wrong, the scenario says (``rover.wheels``: the wheel joints' names; ``rover.wheel_radius_m``:
+the radius, for wheels with a mesh collision or none).
+
+Bad input raises :class:`RobotError` (a ValueError; exit status 2 on the command line) naming
+the file and the element, before anything is built.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+import math
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from functools import partial
+from pathlib import Path
+
+import mujoco
+import numpy as np
+from dm_control import mjcf
+
+URDF_SUFFIX = ".urdf"
+#: a wheel's axis may lean this far from the chassis y axis (camber, toe), degrees
+LATERAL_TOLERANCE_DEG = 10.0
+#: two wheel radii closer than this count as one (the plant drives every wheel alike), m
+RADIUS_TOLERANCE_M = 1e-6
+#: collision geoms of a URDF robot: contype 2 & the ground's conaffinity 1 = 0 and the ground's
+#: contype 1 & conaffinity 1 = 1, so they touch the ground (contype = conaffinity = 1) but
+#: never each other
+_ROBOT_CONTYPE, _ROBOT_CONAFFINITY = 2, 1
+#: MuJoCo's geom group for collision shapes: hidden in its viewer and in the recording
+_COLLISION_GROUP = 3
+_MOVING = ("continuous", "revolute", "prismatic")
+#: URDF geometry shapes and the attributes each needs
+_SHAPES = {"box": ("size",), "cylinder": ("radius", "length"), "sphere": ("radius",),
+           "mesh": ("filename",)}
+
+
+class RobotError(ValueError):
+    """A robot file that cannot be used; the message names the file and the element."""
+
+
+@dataclass(frozen=True)
+class Wheel:
+    """A driven wheel of a URDF robot.
+
+    ``joint`` names the wheel (motor, hinge, contact geom, ``<joint>_vel`` sensor);
+    ``center`` is the contact sphere's centre in the wheel link's frame (m); ``flip`` is True
+    when the URDF axis points to the chassis' -y, so the hinge is built about the opposite
+    axis (same joint, positive torque still rolls the robot forward).
+    """
+
+    joint: str
+    link: str
+    radius_m: float
+    effort_nm: float
+    center: tuple[float, float, float]
+    flip: bool
+    source: str
+
+
+@dataclass(frozen=True)
+class VisualMesh:
+    """One visual of a link as a triangle mesh in the link's frame (for the recording).
+
+    ``colors`` is one RGBA (uint8 [4]) for a uniform colour, else per vertex ([V, 4]).
+    """
+
+    link: str
+    name: str
+    vertices: np.ndarray
+    faces: np.ndarray
+    normals: np.ndarray
+    colors: np.ndarray
+
+
+class MjcfRobot:
+    """A robot already in MJCF (``models/rover.xml``): the file is the robot element."""
+
+    def __init__(self, path: str | Path) -> None:
+        self.path = Path(path)
+        if not self.path.is_file():
+            raise RobotError(f"robot {self.path}: no such file")
+        self.name = self.path.stem
+
+    def mjcf(self) -> mjcf.RootElement:
+        """A fresh robot element (build_world adds to it, so every build gets its own)."""
+        return mjcf.from_path(str(self.path))
+
+    def visuals(self) -> None:
+        """None: the recording draws the compiled model's own visible geoms."""
+        return None
+
+
+def load_robot(path: str | Path, wheel_radius_m: float = 0.0,
+               wheels: tuple[str, ...] | list[str] = ()) -> MjcfRobot | UrdfRobot:
+    """The robot of file ``path``: a URDF (``.urdf``, parsed and checked now) or an MJCF.
+
+    Parameters
+    ----------
+    path : path
+    wheel_radius_m : float
+        URDF only: the wheels' radius (m) instead of their collision shapes'; 0 = read it.
+    wheels : list of str
+        URDF only: the driven wheels' joint names instead of the detected ones; empty = detect.
+
+    Raises
+    ------
+    RobotError
+        Bad input, naming the file and the element.
+    """
+    if Path(path).suffix.lower() == URDF_SUFFIX:
+        return UrdfRobot(path, wheel_radius_m, wheels)
+    if wheel_radius_m or wheels:
+        raise RobotError(f"robot {path}: rover.wheel_radius_m and rover.wheels apply to a URDF "
+                         f"robot only (the MJCF names its wheels by its motors)")
+    return MjcfRobot(path)
+
+
+@contextlib.contextmanager
+def _quiet_yourdfpy():
+    # yourdfpy logs what it cannot parse or find on the root logger's last-resort handler
+    # (stderr); every such case is reported here as one RobotError line instead
+    log = logging.getLogger("yourdfpy")
+    level = log.level
+    log.setLevel(logging.CRITICAL + 1)
+    try:
+        yield
+    finally:
+        log.setLevel(level)
+
+
+def _matrix(origin) -> np.ndarray:
+    return np.eye(4) if origin is None else np.asarray(origin, dtype=float)
+
+
+def _pos_quat(t: np.ndarray) -> tuple[list[float], list[float]]:
+    """A homogeneous transform as MJCF ``pos`` and ``quat`` (w, x, y, z)."""
+    quat = np.zeros(4)
+    mujoco.mju_mat2Quat(quat, np.ascontiguousarray(t[:3, :3]).ravel())
+    return t[:3, 3].tolist(), quat.tolist()
+
+
+class UrdfRobot:
+    """A URDF robot: parsed and checked with yourdfpy, built as the MJCF robot element.
+
+    Parameters
+    ----------
+    path : path
+        The ``.urdf`` file; meshes are found as yourdfpy finds them (relative to the file,
+        ``package://`` searched upwards from it).
+    wheel_radius_m, wheels
+        See :func:`load_robot`.
+
+    Attributes
+    ----------
+    name : str
+        The ``<robot name>``.
+    root : str
+        The root link (the chassis).
+    wheels : list of Wheel
+        The driven wheels, in the URDF's joint order.
+    urdf : yourdfpy.URDF
+        The parsed model (no meshes loaded).
+
+    Raises
+    ------
+    RobotError
+        For a file that is not URDF or does not parse, no wheel joints, a wheel without a
+        radius, a missing or non-positive mass or inertia, a mesh file not found, an effort
+        limit that is missing or not positive.
+    """
+
+    def __init__(self, path: str | Path, wheel_radius_m: float = 0.0,
+                 wheels: tuple[str, ...] | list[str] = ()) -> None:
+        import yourdfpy
+
+        self.path = Path(path)
+        self._label = f"robot {self.path}"
+        if not self.path.is_file():
+            self._fail("no such file")
+        if not (math.isfinite(wheel_radius_m) and wheel_radius_m >= 0.0):
+            raise RobotError(f"rover.wheel_radius_m = {wheel_radius_m} must be >= 0 (0 = read it "
+                             f"from the wheels' collision geometry)")
+        self._check_xml()
+        # yourdfpy's own resolver (relative to the file, then package:// upwards), kept so that
+        # the meshes checked here are the ones the scene loads later
+        self._resolve = partial(yourdfpy.filename_handler_magic, dir=str(self.path.parent))
+        with _quiet_yourdfpy():
+            try:
+                self.urdf = yourdfpy.URDF.load(str(self.path), build_scene_graph=False,
+                                               load_meshes=False, filename_handler=self._resolve)
+            except Exception as exc:  # lxml, float(), missing tags: all mean "does not parse"
+                self._fail(f"does not parse as URDF ({type(exc).__name__}: {exc})")
+        self.name = self.urdf.robot.name
+        self._links = self.urdf.link_map
+        self._joints = list(self.urdf.robot.joints)
+        self.root = self._check_tree()
+        self._children = {n: [j for j in self._joints if j.parent == n] for n in self._links}
+        self._chassis_links = self._fixed_to(self.root)
+        for joint in self._joints:
+            self._check_joint(joint)
+        for link in self._links.values():
+            self._check_inertial(link)
+            self._check_meshes(link)
+        self.wheels = self._detect_wheels(float(wheel_radius_m), list(wheels))
+        with _quiet_yourdfpy():
+            if not self.urdf.validate():  # what yourdfpy checks beyond the above
+                self._fail(f"invalid URDF: {self.urdf.errors[0]}")
+
+    # -- checks -------------------------------------------------------------------------------
+
+    def _fail(self, message: str):
+        raise RobotError(f"{self._label}: {message}")
+
+    def _check_xml(self) -> None:
+        # Parsed here first: on a file that is not XML, yourdfpy logs the error and
+        # "recovers" whatever it can, instead of saying it is not a URDF.
+        try:
+            root = ET.parse(self.path).getroot()
+        except ET.ParseError as exc:
+            self._fail(f"not a URDF: the XML does not parse ({exc})")
+        except (OSError, UnicodeDecodeError) as exc:
+            self._fail(f"cannot read it ({exc})")
+        if root.tag != "robot":
+            self._fail(f"not a URDF: the root element is <{root.tag}>, not <robot>")
+        if not root.get("name"):
+            self._fail("<robot> has no name")
+        for tag in ("link", "joint"):
+            for i, el in enumerate(root.findall(tag)):
+                if not el.get("name"):
+                    self._fail(f"<{tag}> number {i + 1} has no name")
+        for el in root.findall("joint"):
+            for end in ("parent", "child"):
+                sub = el.find(end)
+                if sub is None or not sub.get("link"):
+                    self._fail(f"joint '{el.get('name')}': no <{end} link=...>")
+        for link in root.findall("link"):
+            for kind in ("visual", "collision"):
+                for el in link.findall(kind):
+                    geometry = el.find("geometry")
+                    shape = None if geometry is None else next(iter(geometry), None)
+                    where = f"link '{link.get('name')}' <{kind}>"
+                    if shape is None or shape.tag not in _SHAPES:
+                        got = "nothing" if shape is None else f"<{shape.tag}>"
+                        self._fail(f"{where}: <geometry> needs one of <box>, <cylinder>, "
+                                   f"<sphere>, <mesh>; got {got}")
+                    missing = [a for a in _SHAPES[shape.tag] if shape.get(a) is None]
+                    if missing:
+                        self._fail(f"{where} <{shape.tag}>: no {missing[0]}=...")
+
+    def _check_tree(self) -> str:
+        children = [j.child for j in self._joints]
+        for j in self._joints:
+            for end in ("parent", "child"):
+                if getattr(j, end) not in self._links:
+                    self._fail(f"joint '{j.name}': {end} link '{getattr(j, end)}' is not a <link>")
+        twice = sorted({c for c in children if children.count(c) > 1})
+        if twice:
+            self._fail(f"link '{twice[0]}' is the child of more than one joint")
+        roots = [n for n in self._links if n not in children]
+        if len(roots) != 1:
+            what = ", ".join(f"'{r}'" for r in roots) if roots else "none (a loop)"
+            self._fail(f"the links must form one tree; root links: {what}")
+        return roots[0]
+
+    def _fixed_to(self, link: str) -> set[str]:
+        """``link`` and every link welded to it through fixed joints."""
+        out, todo = {link}, [link]
+        while todo:
+            for j in self._children[todo.pop()]:
+                if j.type == "fixed":
+                    out.add(j.child)
+                    todo.append(j.child)
+        return out
+
+    def _check_joint(self, j) -> None:
+        if j.type not in _MOVING + ("fixed",):
+            self._fail(f"joint '{j.name}': type '{j.type}' is not supported "
+                       f"(continuous, revolute, prismatic or fixed)")
+        if j.type in ("revolute", "prismatic") and (
+                j.limit is None or j.limit.lower is None or j.limit.upper is None):
+            self._fail(f"joint '{j.name}': a {j.type} joint needs <limit lower=... upper=...>")
+        for attr in ("damping", "friction"):
+            value = getattr(j.dynamics, attr, None) if j.dynamics is not None else None
+            if value is None:
+                continue
+            try:
+                v = float(value)
+            except ValueError:
+                v = math.nan
+            if not (math.isfinite(v) and v >= 0.0):
+                self._fail(f"joint '{j.name}' <dynamics {attr}=\"{value}\">: must be a number >= 0")
+        if j.type != "fixed" and not np.linalg.norm(j.axis) > 0.0:
+            self._fail(f"joint '{j.name}' <axis xyz=\"{' '.join(map(str, j.axis))}\">: zero axis")
+
+    def _moved_by(self, link: str):
+        return next((j for j in self._joints if j.child == link and j.type != "fixed"), None)
+
+    def _check_inertial(self, link) -> None:
+        where = f"link '{link.name}'"
+        inertial = link.inertial
+        if inertial is None:
+            mover = self._moved_by(link.name)
+            if mover is not None:
+                self._fail(f"{where} (moved by joint '{mover.name}'): no <inertial> "
+                           f"(a moving link needs a mass and an inertia)")
+            return  # a frame welded to its parent (base_footprint, sensor frames): massless
+        if inertial.mass is None:
+            self._fail(f"{where} <inertial>: no <mass>")
+        if not (math.isfinite(inertial.mass) and inertial.mass > 0.0):
+            self._fail(f"{where} <inertial> <mass value=\"{inertial.mass:g}\">: must be > 0 kg")
+        if inertial.inertia is None:
+            self._fail(f"{where} <inertial>: no <inertia>")
+        inertia = np.asarray(inertial.inertia, dtype=float)
+        if not np.all(np.isfinite(inertia)):
+            self._fail(f"{where} <inertia>: not finite")
+        moments = np.linalg.eigvalsh(inertia)
+        # MuJoCo's test: positive principal moments obeying the triangle inequality
+        if moments[0] <= 0.0 or moments[0] + moments[1] < moments[2] * (1.0 - 1e-9):
+            self._fail(f"{where} <inertia>: principal moments {np.round(moments, 9).tolist()} kg m^2 "
+                       f"must be > 0 with the two smaller summing to at least the largest")
+
+    def _check_meshes(self, link) -> None:
+        for kind, items in (("visual", link.visuals), ("collision", link.collisions)):
+            for item in items:
+                mesh = item.geometry.mesh if item.geometry is not None else None
+                if mesh is None:
+                    continue
+                with _quiet_yourdfpy():
+                    found = self._resolve(fname=mesh.filename)
+                if not Path(found).is_file():
+                    self._fail(f"link '{link.name}' <{kind}> <mesh filename=\"{mesh.filename}\">: "
+                               f"file not found (relative to {self.path.parent})")
+
+    # -- wheels ---------------------------------------------------------------------------------
+
+    def _root_rotation(self, link: str) -> np.ndarray:
+        """Orientation of ``link``'s frame in the root link's frame, at the zero configuration."""
+        rot = np.eye(3)
+        while link != self.root:
+            j = next(j for j in self._joints if j.child == link)
+            rot = _matrix(j.origin)[:3, :3] @ rot
+            link = j.parent
+        return rot
+
+    def _wheel_shape(self, j) -> tuple[float, tuple[float, float, float], str] | None:
+        """(radius, centre in the link frame, what) of the wheel's cylinder or sphere."""
+        axis = np.asarray(j.axis, dtype=float) / np.linalg.norm(j.axis)
+        best = None
+        for c in self._links[j.child].collisions:
+            g, t = c.geometry, _matrix(c.origin)
+            if g is None:
+                continue
+            if g.sphere is not None:
+                r, what = float(g.sphere.radius), "collision sphere"
+            elif g.cylinder is not None and abs(float(t[:3, 2] @ axis)) > math.cos(
+                    math.radians(LATERAL_TOLERANCE_DEG)):
+                r, what = float(g.cylinder.radius), "collision cylinder"
+            else:
+                continue
+            if best is None or r > best[0]:
+                best = (r, tuple(t[:3, 3].tolist()), what)
+        return best
+
+    def _detect_wheels(self, radius_override: float, names: list[str]) -> list[Wheel]:
+        joints = {j.name: j for j in self._joints}
+        lateral = math.cos(math.radians(LATERAL_TOLERANCE_DEG))
+        if names:
+            for n in names:
+                if n not in joints:
+                    self._fail(f"rover.wheels: no joint '{n}' (joints: {', '.join(joints)})")
+                if joints[n].type != "continuous":
+                    self._fail(f"rover.wheels: joint '{n}' is {joints[n].type}, not continuous")
+            candidates = [joints[n] for n in dict.fromkeys(names)]
+        else:
+            candidates = [j for j in self._joints
+                          if j.type == "continuous" and j.parent in self._chassis_links]
+        wheels = []
+        for j in candidates:
+            axis = self._root_rotation(j.child) @ (np.asarray(j.axis, float) / np.linalg.norm(j.axis))
+            if abs(axis[1]) < lateral:
+                if names:
+                    self._fail(f"rover.wheels: joint '{j.name}' turns about {np.round(axis, 3).tolist()} "
+                               f"in the chassis frame, not about its y axis (a wheel rolls along x)")
+                continue
+            shape = self._wheel_shape(j)
+            if radius_override > 0.0:
+                center = shape[1] if shape is not None else (0.0, 0.0, 0.0)
+                radius, source = radius_override, "rover.wheel_radius_m"
+            elif shape is None:
+                has = "no collision geometry" if not self._links[j.child].collisions else \
+                    "no collision cylinder or sphere to read a radius from"
+                self._fail(f"joint '{j.name}' (a wheel: continuous, lateral, on the chassis): "
+                           f"link '{j.child}' has {has}; set rover.wheel_radius_m")
+            else:
+                radius, center, source = shape
+            if not radius > 0.0:
+                self._fail(f"joint '{j.name}': link '{j.child}' {source} radius {radius:g} must be > 0")
+            effort = None if j.limit is None else j.limit.effort
+            if effort is None:
+                self._fail(f"joint '{j.name}': no <limit effort=...> (the wheel motor's torque "
+                           f"limit, N m)")
+            if not (math.isfinite(effort) and effort > 0.0):
+                self._fail(f"joint '{j.name}' <limit effort=\"{effort:g}\">: must be > 0 (the wheel "
+                           f"motor's torque limit, N m)")
+            wheels.append(Wheel(j.name, j.child, radius, float(effort), center,
+                                bool(axis[1] < 0.0), source))
+        if not wheels:
+            seen = [f"'{j.name}' ({j.type})" for j in self._joints if j.type != "fixed"]
+            self._fail("no wheel joints found: a wheel is a continuous joint on the chassis "
+                       "turning about the chassis y axis, its link carrying a collision "
+                       "cylinder or sphere; movable joints here: " + (", ".join(seen) or "none")
+                       + " (name them with rover.wheels)")
+        radii = sorted({round(w.radius_m / RADIUS_TOLERANCE_M) for w in wheels})
+        if len(radii) > 1:
+            listed = ", ".join(f"'{w.joint}' {w.radius_m:g} m" for w in wheels)
+            self._fail(f"the wheels' radii differ ({listed}); the plant drives every wheel with "
+                       f"one torque: set rover.wheel_radius_m or choose rover.wheels")
+        return wheels
+
+    # -- the MJCF robot -------------------------------------------------------------------------
+
+    def mjcf(self) -> mjcf.RootElement:
+        """A fresh MJCF robot element (see the module docstring for what it holds)."""
+        root = mjcf.RootElement(model=self.name)
+        root.compiler.angle = "radian"
+        root.default.geom.set_attributes(contype=_ROBOT_CONTYPE, conaffinity=_ROBOT_CONAFFINITY,
+                                         group=_COLLISION_GROUP, mass=0)
+        contact = root.default.add("default", dclass="wheel_contact")
+        contact.geom.set_attributes(type="sphere", mass=0)
+        wheels = {w.joint: w for w in self.wheels}
+        hinges = {}
+        chassis = self._add_body(root, contact, root.worldbody, self.root, None, wheels, hinges)
+        chassis.add("site", name="imu", pos=[0, 0, 0], size=[0.02])
+        for w in self.wheels:
+            # positive torque about the (possibly flipped) hinge rolls the robot forward
+            root.actuator.add("motor", name=w.joint, joint=hinges[w.joint], gear=[1],
+                              ctrlrange=[-w.effort_nm, w.effort_nm],
+                              forcerange=[-w.effort_nm, w.effort_nm])
+        # the plant reads chassis_pos and chassis_quat as one 7-vector: keep them adjacent
+        root.sensor.add("velocimeter", name="forward_vel", site="imu")
+        root.sensor.add("framepos", name="chassis_pos", objtype="site", objname="imu")
+        root.sensor.add("framequat", name="chassis_quat", objtype="site", objname="imu")
+        for w in self.wheels:
+            root.sensor.add("jointvel", name=f"{w.joint}_vel", joint=hinges[w.joint])
+        return root
+
+    def _add_body(self, root, contact, parent, link_name: str, joint, wheels: dict,
+                  hinges: dict):
+        pos, quat = _pos_quat(_matrix(joint.origin) if joint is not None else np.eye(4))
+        body = parent.add("body", name=link_name, pos=pos, quat=quat)
+        if joint is not None and joint.type in _MOVING:
+            hinges[joint.name] = self._add_joint(body, joint, wheels.get(joint.name))
+        link = self._links[link_name]
+        if link.inertial is not None:
+            t = _matrix(link.inertial.origin)
+            r = t[:3, :3]
+            full = r @ np.asarray(link.inertial.inertia, dtype=float) @ r.T
+            body.add("inertial", pos=t[:3, 3].tolist(), mass=float(link.inertial.mass),
+                     fullinertia=[full[0, 0], full[1, 1], full[2, 2],
+                                  full[0, 1], full[0, 2], full[1, 2]])
+        wheel = wheels.get(joint.name) if joint is not None else None
+        if wheel is not None:
+            body.add("geom", name=wheel.joint, dclass=contact, size=[wheel.radius_m],
+                     pos=list(wheel.center))
+        else:
+            for i, c in enumerate(link.collisions):
+                self._add_collision(root, body, f"{link_name}_{i}", c)
+        for child in self._children[link_name]:
+            self._add_body(root, contact, body, child.child, child, wheels, hinges)
+        return body
+
+    @staticmethod
+    def _add_joint(body, joint, wheel: Wheel | None):
+        axis = np.asarray(joint.axis, dtype=float) / np.linalg.norm(joint.axis)
+        if wheel is not None and wheel.flip:
+            axis = -axis
+        kind = "slide" if joint.type == "prismatic" else "hinge"
+        attrs = {"name": joint.name, "type": kind, "axis": axis.tolist()}
+        if joint.type != "continuous":
+            attrs["range"] = [joint.limit.lower, joint.limit.upper]
+        if joint.dynamics is not None:
+            if joint.dynamics.damping is not None:
+                attrs["damping"] = float(joint.dynamics.damping)
+            if joint.dynamics.friction is not None:
+                attrs["frictionloss"] = float(joint.dynamics.friction)
+        return body.add("joint", **attrs)
+
+    def _add_collision(self, root, body, name: str, c) -> None:
+        g = c.geometry
+        pos, quat = _pos_quat(_matrix(c.origin))
+        if g.box is not None:
+            body.add("geom", type="box", size=(0.5 * np.asarray(g.box.size)).tolist(), pos=pos,
+                     quat=quat)
+        elif g.cylinder is not None:
+            body.add("geom", type="cylinder", size=[g.cylinder.radius, 0.5 * g.cylinder.length],
+                     pos=pos, quat=quat)
+        elif g.sphere is not None:
+            body.add("geom", type="sphere", size=[g.sphere.radius], pos=pos, quat=quat)
+        elif g.mesh is not None:
+            vertices, faces = self._mesh_arrays(g.mesh)
+            # inline vertices: MuJoCo reads only some file formats, trimesh reads them all;
+            # the inertia is never used (the link's <inertial> is), "convex" always compiles
+            asset = root.asset.add("mesh", name=name, vertex=vertices.ravel().tolist(),
+                                   face=faces.ravel().tolist(), inertia="convex")
+            body.add("geom", type="mesh", mesh=asset, pos=pos, quat=quat)
+
+    def _mesh_arrays(self, mesh) -> tuple[np.ndarray, np.ndarray]:
+        import trimesh
+
+        with _quiet_yourdfpy():
+            filename = self._resolve(fname=mesh.filename)
+        try:
+            tm = trimesh.load(filename, force="mesh")
+        except Exception as exc:
+            self._fail(f"mesh '{mesh.filename}' cannot be read ({exc})")
+        scale = np.ones(3) if mesh.scale is None else np.broadcast_to(
+            np.asarray(mesh.scale, dtype=float), (3,))
+        return np.asarray(tm.vertices, dtype=float) * scale, np.asarray(tm.faces, dtype=np.int64)
+
+    # -- visuals -----------------------------------------------------------------------------------
+
+    def visuals(self) -> list[VisualMesh]:
+        """Every visual of every link as a mesh in its link's frame, from yourdfpy's trimesh
+        scene (primitives tessellated by trimesh, meshes loaded, materials applied)."""
+        import yourdfpy
+
+        with _quiet_yourdfpy():
+            try:
+                scene = yourdfpy.URDF(robot=self.urdf.robot, build_scene_graph=True,
+                                      load_meshes=True, filename_handler=self._resolve).scene
+            except Exception as exc:
+                self._fail(f"the visual meshes cannot be loaded ({type(exc).__name__}: {exc})")
+        parents = scene.graph.transforms.parents
+        out = []
+        for node in scene.graph.nodes_geometry:
+            link = parents[node]  # yourdfpy hangs each visual on its link's frame
+            t, geom_name = scene.graph.get(frame_to=node, frame_from=link)
+            # one vertex per face corner: flat shading, crisp edges on boxes and cylinders
+            geom = scene.geometry[geom_name]
+            # a primitive (box, cylinder, sphere) is immutable: its triangles as a plain mesh
+            mesh = geom.to_mesh() if hasattr(geom, "to_mesh") else geom.copy()
+            mesh.apply_transform(t)
+            mesh.unmerge_vertices()
+            paint = mesh.visual.to_color() if mesh.visual.kind == "texture" else mesh.visual
+            colors = np.asarray(paint.vertex_colors, dtype=np.uint8) if paint.kind is not None \
+                else np.array([180, 180, 180, 255], dtype=np.uint8)  # trimesh's default grey
+            if colors.ndim == 2 and len(colors) and np.all(colors == colors[0]):
+                colors = colors[0]
+            out.append(VisualMesh(link, node, np.asarray(mesh.vertices, dtype=np.float32),
+                                  np.asarray(mesh.faces, dtype=np.uint32),
+                                  np.asarray(mesh.vertex_normals, dtype=np.float32), colors))
+        return out
