@@ -1,17 +1,24 @@
 """Robots from URDF (rcsmflc/robot.py): real yourdfpy parsing, real MuJoCo.
 
-``models/rover.urdf`` must stay the rover of ``models/rover.xml``; the paper-case runs are
-shortened as in ``tests/test_rover_run.py``.
+``models/rover.urdf`` must stay the rover of ``models/rover.xml``; ``models/diffbot.urdf``
+is the second robot.  The bad-input cases edit a copy of a shipped URDF in a temporary
+folder and run the real command line in-process; the paper-case runs are shortened as in
+``tests/test_rover_run.py``.
 """
 
 from __future__ import annotations
 
+import copy
+import re
+import shutil
+import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import mujoco
 import numpy as np
 import pytest
 
+from rcsmflc.cli import main
 from rcsmflc.robot import RobotError, UrdfRobot, load_robot
 from rcsmflc.rover import RoverPlant
 from rcsmflc.terrain import GradeProfile
@@ -19,10 +26,15 @@ from rcsmflc.terrain import GradeProfile
 REPO = Path(__file__).resolve().parent.parent
 ROVER_XML = REPO / "models" / "rover.xml"
 ROVER_URDF = REPO / "models" / "rover.urdf"
+DIFFBOT = REPO / "models" / "diffbot.urdf"
 FLAT = GradeProfile([(10.0, 0.0)])
 #: the paper cases shortened for CI, as in test_rover_run.py
 SHORT = ["terrain.segments.0.length_m=20", "terrain.segments.1.length_m=45",
          "terrain.segments.2.length_m=45"]
+TINY = ["terrain.segments.0.length_m=6", "terrain.segments.1.length_m=6",
+        "terrain.segments.2.length_m=6"]
+
+
 def sets(overrides: list[str]) -> list[str]:
     return [a for s in overrides for a in ("--set", s)]
 
@@ -36,7 +48,6 @@ def body_inertia_matrix(model, body: int) -> np.ndarray:
 
 
 # -- models/rover.urdf is the rover of models/rover.xml ------------------------------------------------
-
 def test_rover_urdf_and_mjcf_build_the_same_robot():
     """Built from rover.urdf and from rover.xml, the compiled robots agree body by body (mass,
     CoM, inertia, position), joint by joint (axis, position, damping), motor by motor (torque
@@ -79,7 +90,6 @@ def test_rover_urdf_runs_the_paper_case_like_the_mjcf_rover(cli_json):
 
 
 # -- wheel detection ---------------------------------------------------------------------------------
-
 def test_rover_urdf_wheels_are_its_four_continuous_joints():
     """On rover.urdf the wheels are the four continuous joints, radius 0.15 m from their
     collision cylinders, effort 8 N m, none with a flipped axis."""
@@ -87,6 +97,27 @@ def test_rover_urdf_wheels_are_its_four_continuous_joints():
     assert [w.joint for w in robot.wheels] == ["wheel_fl", "wheel_fr", "wheel_rl", "wheel_rr"]
     assert {(w.radius_m, w.effort_nm, w.flip, w.source) for w in robot.wheels} == {
         (0.15, 8.0, False, "collision cylinder")}
+
+
+def test_diffbot_wheels_are_the_two_drive_joints_not_the_caster():
+    """On diffbot.urdf the wheels are left/right_wheel_joint (radius 0.12 m, 5 N m; the
+    right one's -y axis flipped so that positive torque drives forward); the caster's swivel
+    (vertical) and wheel (on the swivelling fork) joints are not driven; the plant has two
+    motors, u_max = 2 x 5 / 0.12 N, m = 18.9 kg and I_R = 1.2 kg."""
+    robot = UrdfRobot(DIFFBOT)
+    assert [(w.joint, w.radius_m, w.effort_nm, w.flip) for w in robot.wheels] == [
+        ("left_wheel_joint", 0.12, 5.0, False), ("right_wheel_joint", 0.12, 5.0, True)]
+    plant = RoverPlant(FLAT, robot=robot)
+    assert plant.wheel_names == ["left_wheel_joint", "right_wheel_joint"]
+    assert plant.u_max == pytest.approx(2 * 5.0 / 0.12)
+    assert plant.nominal_mass_kg == pytest.approx(18.9)
+    assert plant.reflected_inertia_kg == pytest.approx(1.2)
+    # both hinges turn about the chassis +y: equal positive torques roll the robot forward
+    plant.reset(0)
+    for _ in range(250):
+        obs = plant.step(20.0)
+    assert obs.y_true > 0.3 and all(w > 0.0 for w in plant.wheel_speeds_rad_s())
+    assert abs(plant.lateral_m()) < 1e-6
 
 
 def test_wheel_overrides_choose_the_wheels_and_their_radius():
@@ -100,7 +131,175 @@ def test_wheel_overrides_choose_the_wheels_and_their_radius():
     assert plant.model.nu == 2
 
 
-# -- bad input ----------------------------------------------------------------------------------------
+def test_a_collision_mesh_becomes_a_mesh_geom(tmp_path):
+    """A <collision> <mesh> (here the lidar OBJ on the chassis) is built as a MuJoCo mesh
+    geom with the file's vertices."""
+    def add_collision(root):
+        visual = link(root, "lidar_link").find("visual")
+        collision = ET.SubElement(link(root, "lidar_link"), "collision")
+        collision.append(copy.deepcopy(visual.find("geometry")))
+
+    text = diffbot_edited(add_collision)
+    path = write_variant(tmp_path, text)
+    plant = RoverPlant(FLAT, robot=path)
+    m = plant.model
+    meshes = [g for g in range(m.ngeom) if m.geom_type[g] == mujoco.mjtGeom.mjGEOM_MESH]
+    assert len(meshes) == 1 and m.body(m.geom_bodyid[meshes[0]]).name == "rover/lidar_link"
+    assert m.mesh_vertnum[m.geom_dataid[meshes[0]]] == 42
+
+
+# -- the second robot on the paper cases -----------------------------------------------------------
+@pytest.mark.parametrize("name", ["rover-uphill", "rover-downhill"])
+def test_diffbot_meets_the_paper_figures_from_a_scenario_file(cli_json, tmp_path, name):
+    """The diffbot, named by rover.robot in a scenario file, settles on every grade of the
+    paper cases within 8 s to 4.2 +/- 0.05 m/s with final |e| <= 0.02 m/s, upright and
+    straight (roll < 0.05 rad, drift < 0.5 m)."""
+    scn = tmp_path / f"{name}-diffbot.toml"
+    scn.write_text(f'base = "{name}"\n[rover]\nrobot = "models/diffbot.urdf"\n')
+    s = cli_json(str(scn), *sets(SHORT), "--no-rrd")
+    assert s["converged"] and s["mass_kg"] == pytest.approx(18.9)
+    for p in s["phases"]:
+        if p["grade"] != 0.0:
+            assert p["settling_time_s"] is not None and p["settling_time_s"] <= 8.0, p
+            assert p["final_abs_error"] <= 0.02, p
+    assert s["max_abs_roll_rad"] < 0.05 and s["lateral_drift_m"] < 0.5
+
+
+# -- bad input: one line, exit 2, naming the element, nothing written --------------------------------
+def write_variant(tmp_path: Path, text: str, name: str = "robot.urdf") -> Path:
+    """A URDF beside a copy of the shipped meshes (so relative mesh paths resolve)."""
+    shutil.copytree(REPO / "models" / "meshes", tmp_path / "meshes", dirs_exist_ok=True)
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+def diffbot_edited(edit) -> str:
+    """diffbot.urdf after ``edit(root)`` changed its XML tree."""
+    root = ET.fromstring(DIFFBOT.read_text())
+    edit(root)
+    return ET.tostring(root, encoding="unicode")
+
+
+def link(root, name: str):
+    return root.find(f"link[@name='{name}']")
+
+
+def joint(root, name: str):
+    return root.find(f"joint[@name='{name}']")
+
+
+def drop(parent, path: str) -> None:
+    """Remove the element at ``path`` below ``parent``."""
+    head, _, tag = path.rpartition("/")
+    holder = parent.find(head) if head else parent
+    holder.remove(holder.find(tag))
+
+
+def set_attr(kind: str, name: str, path: str, attr: str, value: str) -> str:
+    """diffbot.urdf with ``attr`` of the element at ``path`` in <kind name=...> set."""
+    return diffbot_edited(lambda r: r.find(f"{kind}[@name='{name}']/{path}").set(attr, value))
+
+
+def without(kind: str, name: str, path: str) -> str:
+    """diffbot.urdf without the element at ``path`` in <kind name=...>."""
+    return diffbot_edited(lambda r: drop(r.find(f"{kind}[@name='{name}']"), path))
+
+
+def both_wheels_fixed(root) -> None:
+    for name in ("left_wheel_joint", "right_wheel_joint"):
+        joint(root, name).set("type", "fixed")
+
+
+def capsule_caster(root) -> None:
+    link(root, "caster_wheel").find("collision/geometry/sphere").tag = "capsule"
+
+
+BAD_INPUTS = {
+    "not-xml": (lambda: "[rover]\nrobot = 'this is TOML'\n", r"not a URDF: the XML does not parse"),
+    "not-urdf": (lambda: ROVER_XML.read_text(), r"not a URDF: the root element is <mujoco>"),
+    "does-not-parse": (lambda: diffbot_edited(capsule_caster),
+                       r"link 'caster_wheel' <collision>: <geometry> needs one of .*got <capsule>"),
+    "bad-number": (lambda: set_attr("link", "base_link", "inertial/mass", "value", "sixteen"),
+                   r"does not parse as URDF \(ValueError: could not convert string to float"),
+    "no-wheels": (lambda: diffbot_edited(both_wheels_fixed),
+                  r"no wheel joints found.*'caster_swivel_joint' \(continuous\)"),
+    "wheel-without-collision": (lambda: without("link", "left_wheel", "collision"),
+                                r"joint 'left_wheel_joint' .*link 'left_wheel' has no collision "
+                                r"geometry; set rover\.wheel_radius_m"),
+    "no-mass": (lambda: without("link", "left_wheel", "inertial/mass"),
+                r"link 'left_wheel' <inertial>: no <mass>"),
+    "zero-mass": (lambda: set_attr("link", "base_link", "inertial/mass", "value", "0"),
+                  r"link 'base_link' <inertial> <mass value=\"0\">: must be > 0 kg"),
+    "no-inertia": (lambda: without("link", "left_wheel", "inertial/inertia"),
+                   r"link 'left_wheel' <inertial>: no <inertia>"),
+    "negative-inertia": (lambda: set_attr("link", "caster_wheel", "inertial/inertia", "ixx", "-3e-4"),
+                         r"link 'caster_wheel' <inertia>: principal moments"),
+    "moving-link-without-inertial": (
+        lambda: without("link", "caster_fork", "inertial"),
+        r"link 'caster_fork' \(moved by joint 'caster_swivel_joint'\): no <inertial>"),
+    "mesh-not-found": (
+        lambda: set_attr("link", "lidar_link", "visual/geometry/mesh", "filename", "meshes/missing.obj"),
+        r"link 'lidar_link' <visual> <mesh filename=\"meshes/missing\.obj\">: file not found"),
+    "zero-effort": (lambda: set_attr("joint", "left_wheel_joint", "limit", "effort", "0"),
+                    r"joint 'left_wheel_joint' <limit effort=\"0\">: must be > 0"),
+    "no-effort": (lambda: without("joint", "left_wheel_joint", "limit"),
+                  r"joint 'left_wheel_joint': no <limit effort=\.\.\.>"),
+}
+
+
+@pytest.mark.parametrize("case", list(BAD_INPUTS))
+def test_bad_robot_is_a_one_line_exit_2_naming_the_element_and_writes_nothing(
+        capsys, tmp_path, case):
+    """Every bad URDF the issue lists (not XML/URDF, no parse, no wheels, a wheel without
+    collision, missing or non-positive mass or inertia, a missing mesh, effort 0 or none)
+    exits 2 with one stderr line naming the element, and writes no recording."""
+    make, pattern = BAD_INPUTS[case]
+    path = write_variant(tmp_path / "in", make())
+    out_dir = tmp_path / "out"
+    out_dir.mkdir()
+    before = sorted(p.name for p in tmp_path.iterdir())
+    for argv in (["run", "rover-uphill", "--rrd", str(out_dir / "run.rrd")],
+                 ["compare", "rover-uphill", "--controllers", "pid,none"]):  # default path
+        capsys.readouterr()
+        assert main(argv + ["--robot", str(path)]) == 2, argv
+        out, err = capsys.readouterr()
+        lines = err.strip().splitlines()
+        assert out == "" and len(lines) == 1, err
+        assert re.search(pattern, lines[0]), lines[0]
+        assert str(path) in lines[0]
+        assert list(out_dir.iterdir()) == []
+        assert sorted(p.name for p in tmp_path.iterdir()) == before  # no recordings/ either
+
+
+def test_a_radius_override_accepts_a_wheel_without_collision(cli_json, tmp_path):
+    """The wheel without collision geometry that is rejected above runs once
+    rover.wheel_radius_m gives its radius."""
+    make, _ = BAD_INPUTS["wheel-without-collision"]
+    path = write_variant(tmp_path, make())
+    s = cli_json("rover-uphill", *sets(TINY), "--no-rrd", "--robot", str(path), "--set",
+                 "rover.wheel_radius_m=0.12")
+    assert s["steps"] > 0 and s["distance_m"] >= 18.0
+
+
+@pytest.mark.parametrize("argv, field", [
+    (["run", "welding-step", "--robot", str(DIFFBOT)], "--robot"),
+    (["run", "rover-uphill", "--set", "rover.wheel_radius_m=0.2"], "URDF robot only"),
+    (["run", "rover-uphill", "--set", "rover.wheel_radius_m=-1", "--robot", str(DIFFBOT)],
+     "rover.wheel_radius_m"),
+    (["run", "rover-uphill", "--set", 'rover.wheels=["caster_swivel_joint"]', "--robot",
+      str(DIFFBOT)], "rover.wheels: joint 'caster_swivel_joint' turns about"),
+    (["run", "rover-uphill", "--robot", "no/such/robot.urdf"], "no such file"),
+])
+def test_robot_options_out_of_place_exit_2(capsys, tmp_path, argv, field):
+    """--robot on a welding scenario, a wheel override on the MJCF rover, a negative radius,
+    a named wheel that does not roll along x, a missing file: one line, exit 2."""
+    capsys.readouterr()
+    assert main(argv + ["--no-rrd"]) == 2
+    out, err = capsys.readouterr()
+    assert out == "" and len(err.strip().splitlines()) == 1 and field in err, err
+
+
 def test_load_robot_raises_robot_error_a_value_error():
     """RobotError is a ValueError (so build_plant turns it into exit 2), raised by load."""
     assert issubclass(RobotError, ValueError)
