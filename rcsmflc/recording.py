@@ -32,7 +32,9 @@ Rover (``plant = "rover"``; forces in N, speeds in m/s)::
     world                      view coordinates (right-handed, z up), static
     world/terrain              the ground as one Mesh3D (from the compiled model's geoms)
     world/rover/<body>         each robot body's world pose (Transform3D), >= 60 per sim s
-    world/rover/<body>/<geom>  the body's visible geoms (groups 0-2) in body coordinates
+    world/rover/<body>/<geom>  the body's visible geoms (groups 0-2) in body coordinates; for
+                               a URDF robot <body> is a link and <geom> one of its visuals
+                               (Mesh3D from yourdfpy's trimesh scene: meshes and primitives)
     world/path                 the chassis path, one segment per pose sample
 
 Welding (``plant = "welding"``; output in K/s, torch power in kW)::
@@ -454,6 +456,26 @@ def log_body_geoms(rec: rr.RecordingStream, model, body: int, path: str, tint=No
         rec.log(name, arch, static=True)
 
 
+def log_visual_meshes(rec: rr.RecordingStream, path: str, meshes: Sequence, tint=None) -> None:
+    """A URDF link's visuals (:class:`rcsmflc.robot.VisualMesh`, from yourdfpy's trimesh
+    scene), static, in the link's frame: one Mesh3D entity per visual."""
+    for v in meshes:
+        colors = v.colors if tint is None else np.array([*tint[:3], 255], dtype=np.uint8)
+        paint = {"albedo_factor": colors} if colors.ndim == 1 else {"vertex_colors": colors}
+        rec.log(f"{path}/{_short(v.name)}",
+                rr.Mesh3D(vertex_positions=v.vertices, triangle_indices=v.faces,
+                          vertex_normals=v.normals, **paint), static=True)
+
+
+def drawn_bodies(result: RunResult) -> list[tuple[int, str, Sequence | None]]:
+    """``(body id, entity name, visual meshes)`` of the robot bodies the 3-D view draws, the
+    chassis first: a URDF robot's links with visuals (their meshes), else the model's bodies
+    with visible geoms (meshes None: the geoms are drawn)."""
+    if result.visuals is not None:
+        return list(result.visuals)
+    return [(b, name, None) for b, name in robot_bodies(result.model)]
+
+
 def log_body_poses(rec: rr.RecordingStream, path: str, t_s: np.ndarray, steps: np.ndarray,
                    pos: np.ndarray, quat_wxyz: np.ndarray) -> None:
     """One body's world pose over the pose samples, as one Transform3D column batch."""
@@ -598,8 +620,11 @@ def _log_rover_scene(rec, result: RunResult, ctl, color_index, lane_m, shared) -
     offset = np.array([0.0, lane_m, 0.0])
     if "body_pos" in tr.extra and len(ks):
         bp, bq = tr.extra["body_pos"], tr.extra["body_quat"]
-        for b, name in robot_bodies(model):
-            log_body_geoms(rec, model, b, f"{base}/{name}", tint)
+        for i, (b, name, meshes) in enumerate(drawn_bodies(result)):
+            if meshes is None:
+                log_body_geoms(rec, model, b, f"{base}/{name}", tint)
+            else:  # compared, the chassis (the first body) takes the controller's colour
+                log_visual_meshes(rec, f"{base}/{name}", meshes, tint if i == 0 else None)
             log_body_poses(rec, f"{base}/{name}", tp, ks, bp[:, b] + offset, bq[:, b])
     pose = tr.extra["pose"]
     path_color = PALETTE[color_index % len(PALETTE)] if ctl else [214, 39, 40]
@@ -653,8 +678,12 @@ def parameters_markdown(result: RunResult, controllers: Sequence[str] | None = N
 
 
 # -- blueprint ------------------------------------------------------------------------------------
-def blueprint(plant: str, compare: bool = False, first_ctl: str | None = None) -> rrb.Blueprint:
-    """The default layout: the 3-D view (rover) beside stacked plots, documents in tabs."""
+def blueprint(plant: str, compare: bool = False, first_ctl: str | None = None,
+              chassis: str = "chassis") -> rrb.Blueprint:
+    """The default layout: the 3-D view (rover) beside stacked plots, documents in tabs.
+
+    The 3-D view follows the robot body ``chassis`` (its entity name under ``world/rover``).
+    """
     u = "n" if plant == "rover" else "kw"
     bracket = rrb.TimeSeriesView(
         origin="rc/bracket", name="RC-SMFLC: output inside its universe",
@@ -683,7 +712,8 @@ def blueprint(plant: str, compare: bool = False, first_ctl: str | None = None) -
             rrb.Tabs(rrb.TimeSeriesView(origin="error", name="error (m/s)"),
                      rrb.TimeSeriesView(origin="wheels", name="wheel torque (N m), saturated")),
             row_shares=[2, 2, 2, 1.5, 1.5], name="plots")
-        track = f"world/rover/{first_ctl}/chassis" if compare and first_ctl else "world/rover/chassis"
+        track = (f"world/rover/{first_ctl}/{chassis}" if compare and first_ctl
+                 else f"world/rover/{chassis}")
         scene = rrb.Spatial3DView(
             origin="world", name="3-D scene",
             eye_controls=rrb.EyeControls3D(tracking_entity=track),
@@ -861,7 +891,9 @@ def write(results: Sequence[RunResult], path: Path | None, viewers: Viewers | No
     plant = first.summary["plant"]
     title = (f"{first.summary['scenario']} · compare {', '.join(names)}" if names
              else f"{first.summary['scenario']} · {first.summary['controller']}")
-    bp = blueprint(plant, compare=names is not None, first_ctl=names[0] if names else None)
+    drawn = drawn_bodies(first) if first.model is not None else []
+    bp = blueprint(plant, compare=names is not None, first_ctl=names[0] if names else None,
+                   chassis=drawn[0][1] if drawn else "chassis")
     rid = str(uuid.uuid4())
     strict = rr.strict_mode()
     rr.set_strict_mode(True)

@@ -17,7 +17,7 @@ from . import controller as controllers
 from .config import ConfigError
 from .hybrid import Hybrid
 from .metrics import PhaseSpan, rms
-from .robot import load_robot
+from .robot import RobotError, load_robot
 from .rover import RoverPlant, roll_pitch_from_quat
 from .runner import STOPS, RunResult, _Recorder, stop_message, summarize, truncate
 from .scenario import ROOT, Scenario
@@ -69,10 +69,17 @@ def run_rover(scn: Scenario, progress=None, *, partial: bool = False,
 
     With ``bodies`` the trace's extra also holds ``body_pos`` [F, nbody, 3] and
     ``body_quat`` [F, nbody, 4] (w, x, y, z): every body's world pose at the ``pose_step``
-    samples, for the recording's 3-D view.
+    samples, for the recording's 3-D view; and a URDF robot's visual meshes are loaded into
+    the result's ``visuals``.
     """
     plant = build_plant(scn)
     hyb = build_hybrid(scn, plant)
+    visuals = None
+    if bodies:
+        try:  # loaded now: a URDF's broken visual mesh is bad input, found before the run
+            visuals = plant.visual_bodies()
+        except RobotError as exc:
+            raise ConfigError(str(exc)) from None
     ctl = hyb.adaptive
     profile = plant.profile
     dt = plant.dt_s
@@ -191,6 +198,6 @@ def run_rover(scn: Scenario, progress=None, *, partial: bool = False,
         summary["converged"] = False
         summary["stopped"] = stop_message(stop)
         return RunResult(summary, trace, scn, summary["stopped"], model=plant.model,
-                         interrupted=isinstance(stop, KeyboardInterrupt))
-    return RunResult(summary, trace, scn, model=plant.model)
+                         interrupted=isinstance(stop, KeyboardInterrupt), visuals=visuals)
+    return RunResult(summary, trace, scn, model=plant.model, visuals=visuals)
 

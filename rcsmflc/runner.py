@@ -53,7 +53,8 @@ class RunResult:
     ``error`` is None for a run that ran to its end; with ``run(..., partial=True)`` it holds
     why the run stopped early (``interrupted`` is True for Ctrl-C) and the trace holds the
     samples up to there.  ``model`` is the compiled ``mujoco.MjModel`` of a rover run (the
-    recording draws its geoms), None for the welding plant.
+    recording draws its geoms), None for the welding plant; ``visuals`` is what the recording
+    draws instead for a URDF robot (:meth:`rcsmflc.rover.RoverPlant.visual_bodies`).
     """
 
     summary: dict
@@ -62,6 +63,7 @@ class RunResult:
     error: str | None = None
     model: Any = None
     interrupted: bool = False
+    visuals: Any = None
 
 
 #: what stops a run early; with ``partial=True`` the samples so far are kept, not lost

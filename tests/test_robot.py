@@ -1,4 +1,4 @@
-"""Robots from URDF (rcsmflc/robot.py): real yourdfpy parsing, real MuJoCo.
+"""Robots from URDF (rcsmflc/robot.py): real yourdfpy parsing, real MuJoCo, real recordings.
 
 ``models/rover.urdf`` must stay the rover of ``models/rover.xml``; ``models/diffbot.urdf``
 is the second robot.  The bad-input cases edit a copy of a shipped URDF in a temporary
@@ -11,22 +11,29 @@ from __future__ import annotations
 import copy
 import re
 import shutil
+import subprocess
+import sys
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import mujoco
 import numpy as np
+import pyarrow as pa
 import pytest
+from rerun.chunk import RrdReader
 
+from rcsmflc import scenario as scenarios
 from rcsmflc.cli import main
 from rcsmflc.robot import RobotError, UrdfRobot, load_robot
 from rcsmflc.rover import RoverPlant
+from rcsmflc.runner import run
 from rcsmflc.terrain import GradeProfile
 
 REPO = Path(__file__).resolve().parent.parent
 ROVER_XML = REPO / "models" / "rover.xml"
 ROVER_URDF = REPO / "models" / "rover.urdf"
 DIFFBOT = REPO / "models" / "diffbot.urdf"
+RERUN = Path(sys.executable).parent / "rerun"
 FLAT = GradeProfile([(10.0, 0.0)])
 #: the paper cases shortened for CI, as in test_rover_run.py
 SHORT = ["terrain.segments.0.length_m=20", "terrain.segments.1.length_m=45",
@@ -305,3 +312,41 @@ def test_load_robot_raises_robot_error_a_value_error():
     assert issubclass(RobotError, ValueError)
     with pytest.raises(RobotError, match=r"robot .*rover\.xml: rover\.wheel_radius_m"):
         load_robot(ROVER_XML, wheel_radius_m=0.1)
+
+
+# -- the recording of a URDF robot ----------------------------------------------------------------------
+def test_recording_of_a_urdf_robot_holds_its_visual_meshes_posed_every_frame(tmp_path):
+    """A diffbot run's recording holds every visual of the URDF (yourdfpy's trimesh scene:
+    primitives and the lidar OBJ mesh) as a Mesh3D under world/rover/<link>/<visual> with
+    the scene's triangles, each link posed >= 30 times per simulated second, the chassis
+    ending where the run ends; `rerun rrd verify` accepts the file."""
+    scn = scenarios.load("rover-uphill", TINY, robot=str(DIFFBOT))
+    result = run(scn, bodies=True)
+    path = tmp_path / "diffbot.rrd"
+    from rcsmflc import recording
+
+    recording.write([result], path)
+    ents: dict[str, list[pa.RecordBatch]] = {}
+    for chunk in RrdReader(path).stream().to_chunks():
+        ents.setdefault(chunk.entity_path.lstrip("/"), []).append(chunk.to_record_batch())
+    visuals = UrdfRobot(DIFFBOT).visuals()
+    assert {v.link for v in visuals} == {"base_link", "left_wheel", "right_wheel", "caster_fork",
+                                         "caster_wheel", "lidar_link"}
+    sim_s = result.summary["sim_time_s"]
+    for v in visuals:
+        rb = ents[f"world/rover/{v.link}/{v.name}"][0]
+        tris = np.asarray(rb.column("Mesh3D:triangle_indices").to_pylist()[0])
+        verts = np.asarray(rb.column("Mesh3D:vertex_positions").to_pylist()[0])
+        assert len(tris) == len(v.faces) and len(verts) == len(v.vertices) > 0, v.name
+        poses = [b for b in ents[f"world/rover/{v.link}"] if "Transform3D:translation" in b.schema.names]
+        assert sum(b.num_rows for b in poses) >= 30 * sim_s, v.link
+    lidar = next(v for v in visuals if v.name == "lidar")
+    assert len(lidar.faces) == 80  # the OBJ file's triangles
+    poses = [b for b in ents["world/rover/base_link"] if "Transform3D:translation" in b.schema.names]
+    last = np.asarray(poses[-1].column("Transform3D:translation").to_pylist()[-1][0])
+    body = result.model.body("rover/base_link").id
+    np.testing.assert_allclose(last, result.trace.extra["body_pos"][-1, body], atol=1e-5)
+    assert not [e for e in ents if re.fullmatch(r"world/rover/[^/]+/.*_\d+", e)]  # no collision geoms
+    proc = subprocess.run([str(RERUN), "rrd", "verify", str(path)], capture_output=True, text=True,
+                          timeout=60)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
