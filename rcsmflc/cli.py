@@ -270,9 +270,14 @@ def summary_line(summary: dict) -> str:
             f"{summary['sim_time_s']:.1f} s simulated in {summary['wall_time_s']:.2f} s{tail}")
 
 
+def _robot_tag(data: dict) -> str:
+    """`` (diffbot.urdf)``: the robot file of a rover run or comparison, for a title."""
+    return f" ({os.path.basename(data['robot'])})" if data.get("robot") else ""
+
+
 def format_table(summary: dict) -> str:
     """A readable per-phase table of a run summary."""
-    head = (f"{summary['scenario']} | plant {summary['plant']} | controller "
+    head = (f"{summary['scenario']} | plant {summary['plant']}{_robot_tag(summary)} | controller "
             f"{summary['controller']} | seed {summary['seed']} | {summary['steps']} steps, "
             f"{summary['sim_time_s']:.1f} s simulated in {summary['wall_time_s']:.2f} s | "
             f"converged: {'yes' if summary['converged'] else 'no'}")
@@ -392,6 +397,7 @@ def compare_data(scn, names, results, recording_path) -> dict:
                        for p in s["phases"]],
         })
     return {"scenario": scn.name, "plant": scn.plant, "seed": scn.seed,
+            "robot": scn.rover.robot if scn.plant == "rover" else None,
             "columns": [k for k, _ in COMPARE_COLUMNS], "controllers": rows,
             "recording": recording_path}
 
@@ -435,7 +441,8 @@ def format_compare(data: dict) -> str:
                for i, c in enumerate(cells[:ncol])]
         return "  ".join(out + cells[ncol:])
 
-    title = (f"compare {data['scenario']} | plant {data['plant']} | seed {data['seed']} | "
+    title = (f"compare {data['scenario']} | plant {data['plant']}{_robot_tag(data)} | "
+             f"seed {data['seed']} | "
              f"{len(data['controllers'])} controllers")
     return "\n".join([title, "  ".join(line1).rstrip(), fmt(head2)] + [fmt(r) for r in rows])
 

@@ -191,6 +191,7 @@ def run_rover(scn: Scenario, progress=None, *, partial: bool = False,
         saturated_fraction=float(np.mean(extra["saturated"])) if n else 0.0,
         mass_kg=plant.nominal_mass_kg, reflected_inertia_kg=plant.reflected_inertia_kg,
         payload_kg=plant.payload_kg, distance_m=float(x[-1]) if n else 0.0,
+        robot=scn.rover.robot, wheels=plant.wheel_names, wheel_radius_m=plant.wheel_radius_m,
     )
     summary["held_nonfinite_measurements"] += hyb.held_nonfinite
     summary["converged"] = bool(summary["converged"] and n and x[-1] >= x_end)

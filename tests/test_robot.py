@@ -158,13 +158,15 @@ def test_a_collision_mesh_becomes_a_mesh_geom(tmp_path):
 # -- the second robot on the paper cases -----------------------------------------------------------
 @pytest.mark.parametrize("name", ["rover-uphill", "rover-downhill"])
 def test_diffbot_meets_the_paper_figures_from_a_scenario_file(cli_json, tmp_path, name):
-    """The diffbot, named by rover.robot in a scenario file, settles on every grade of the
-    paper cases within 8 s to 4.2 +/- 0.05 m/s with final |e| <= 0.02 m/s, upright and
-    straight (roll < 0.05 rad, drift < 0.5 m)."""
+    """The diffbot, named by rover.robot in a scenario file (the JSON says so, with its two
+    wheels), settles on every grade of the paper cases within 8 s to 4.2 +/- 0.05 m/s with
+    final |e| <= 0.02 m/s, upright and straight (roll < 0.05 rad, drift < 0.5 m)."""
     scn = tmp_path / f"{name}-diffbot.toml"
     scn.write_text(f'base = "{name}"\n[rover]\nrobot = "models/diffbot.urdf"\n')
     s = cli_json(str(scn), *sets(SHORT), "--no-rrd")
     assert s["converged"] and s["mass_kg"] == pytest.approx(18.9)
+    assert s["robot"] == "models/diffbot.urdf"
+    assert s["wheels"] == ["left_wheel_joint", "right_wheel_joint"] and s["wheel_radius_m"] == 0.12
     for p in s["phases"]:
         if p["grade"] != 0.0:
             assert p["settling_time_s"] is not None and p["settling_time_s"] <= 8.0, p
@@ -252,6 +254,9 @@ BAD_INPUTS = {
                     r"joint 'left_wheel_joint' <limit effort=\"0\">: must be > 0"),
     "no-effort": (lambda: without("joint", "left_wheel_joint", "limit"),
                   r"joint 'left_wheel_joint': no <limit effort=\.\.\.>"),
+    "radii-differ": (
+        lambda: set_attr("link", "right_wheel", "collision/geometry/cylinder", "radius", "0.1"),
+        r"the wheels' radii differ \('left_wheel_joint' 0\.12 m, 'right_wheel_joint' 0\.1 m\)"),
 }
 
 
@@ -259,8 +264,9 @@ BAD_INPUTS = {
 def test_bad_robot_is_a_one_line_exit_2_naming_the_element_and_writes_nothing(
         capsys, tmp_path, case):
     """Every bad URDF the issue lists (not XML/URDF, no parse, no wheels, a wheel without
-    collision, missing or non-positive mass or inertia, a missing mesh, effort 0 or none)
-    exits 2 with one stderr line naming the element, and writes no recording."""
+    collision, missing or non-positive mass or inertia, a missing mesh, effort 0 or none),
+    and wheels of different radii, exits 2 with one stderr line naming the element, and
+    writes no recording."""
     make, pattern = BAD_INPUTS[case]
     path = write_variant(tmp_path / "in", make())
     out_dir = tmp_path / "out"
