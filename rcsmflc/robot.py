@@ -208,6 +208,7 @@ class UrdfRobot:
 
     def __init__(self, path: str | Path, wheel_radius_m: float = 0.0,
                  wheels: tuple[str, ...] | list[str] = ()) -> None:
+        # imported here: yourdfpy (with trimesh) takes ~0.7 s to import, which an MJCF run skips
         import yourdfpy
 
         self.path = Path(path)
