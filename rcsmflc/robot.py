@@ -117,6 +117,13 @@ class MjcfRobot:
         if not self.path.is_file():
             raise RobotError(f"robot {self.path}: no such file")
         self.name = self.path.stem
+        # Parsed now, so a file that is not MJCF is bad input before anything runs.
+        try:
+            self.mjcf()
+        except Exception as exc:  # lxml, dm_control and OS errors alike: all mean "not usable"
+            first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+            raise RobotError(f"robot {self.path}: not a usable MJCF or URDF file (a URDF must "
+                             f"end in {URDF_SUFFIX}): {first}") from None
 
     def mjcf(self) -> mjcf.RootElement:
         """A fresh robot element (build_world adds to it, so every build gets its own)."""

@@ -356,3 +356,15 @@ def test_recording_of_a_urdf_robot_holds_its_visual_meshes_posed_every_frame(tmp
     proc = subprocess.run([str(RERUN), "rrd", "verify", str(path)], capture_output=True, text=True,
                           timeout=60)
     assert proc.returncode == 0, proc.stdout + proc.stderr
+
+
+def test_a_robot_file_that_is_neither_urdf_nor_mjcf_is_a_one_line_exit_2(capsys, tmp_path):
+    """A --robot file without the .urdf suffix is read as MJCF; if it is not MJCF either the
+    run exits 2 with one stderr line naming the file (no traceback)."""
+    path = tmp_path / "robot.txt"
+    path.write_text("not a robot at all\n")
+    assert main(["run", "rover-uphill", "--no-rrd", "--robot", str(path)]) == 2
+    out, err = capsys.readouterr()
+    lines = err.strip().splitlines()
+    assert out == "" and len(lines) == 1 and str(path) in lines[0]
+    assert "not a usable MJCF or URDF file" in lines[0]
