@@ -101,6 +101,12 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("rcsmflc: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
+    except Exception as exc:  # a bug, not bad input: one line, exit 1 (RCSMFLC_DEBUG=1 re-raises)
+        if os.environ.get("RCSMFLC_DEBUG"):
+            raise
+        print(f"rcsmflc: run failed: internal error {type(exc).__name__}: {exc} "
+              f"(set RCSMFLC_DEBUG=1 for the traceback)", file=sys.stderr)
+        return 1
 
 
 def _list() -> int:
