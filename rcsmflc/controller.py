@@ -22,7 +22,6 @@ output, counts the sample in ``held_nonfinite`` and the runner reports it (the J
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 from typing import Any
 
 from .config import ConfigError, build
@@ -129,11 +128,3 @@ def make(name: str, params: dict | None, dt_s: float, u_min: float, u_max: float
 def _load_all() -> None:
     # Importing the modules registers their classes; done lazily to avoid import cycles.
     from . import baselines, rc_smflc  # noqa: F401
-
-
-def clip(x: float, lo: float, hi: float) -> float:
-    """``x`` limited to ``[lo, hi]``."""
-    return hi if x > hi else (lo if x < lo else x)
-
-
-DerivativeFn = Callable[[float], float]
