@@ -64,16 +64,24 @@ def test_robot_stays_upright_and_straight(capsys):
 
 
 def test_force_never_exceeds_the_motor_limits():
-    """With a payload the controller does not know and a steep grade, the commanded total
-    force stays within the motors' range, which the plant turns into torques <= tau_max."""
-    scn = scenarios.load("rover-uphill", SHORT + ["rover.payload_kg=20",
+    """With a payload the controller does not know, a steep grade and a 0.5 s speed ramp
+    whose feedforward alone asks for more than the motors give, the commanded force
+    saturates but stays within the motors' range, and the torque MuJoCo applies at each
+    wheel (replaying the run's forces on the same plant) never exceeds tau_max."""
+    scn = scenarios.load("rover-uphill", SHORT + ["rover.payload_kg=20", "speed.ramp_s=0.5",
                                                   "terrain.segments.2.grade=0.15"])
     res = run(scn)
     plant = build_plant(scn)
     u = res.trace.u
+    assert res.summary["saturated_fraction"] > 0.0  # the limit is actually reached
     assert np.all(np.isfinite(u))
     assert np.max(np.abs(u)) <= plant.u_max + 1e-9
-    assert np.max(np.abs(res.trace.extra["torque_nm"])) <= plant.torque_limit_nm + 1e-12
+    plant.reset(scn.seed)
+    worst = 0.0
+    for f in u:
+        plant.step(float(f))
+        worst = max(worst, float(np.abs(plant.data.actuator_force).max()))
+    assert worst <= plant.torque_limit_nm + 1e-9
 
 
 def test_nan_speed_reading_never_reaches_the_motors():
