@@ -26,7 +26,12 @@ SHAPES = ("triangular", "gaussian")
 
 
 def triangular(x: float, left: float, centre: float, right: float) -> float:
-    """Triangular membership degree of ``x`` (1 at ``centre``, 0 at ``left``/``right``)."""
+    """Triangular membership degree of ``x`` (1 at ``centre``, 0 at ``left``/``right``).
+
+    The reference definition; :func:`membership_degrees` computes the same two degrees
+    from x's position in its cell, which sums to exactly 1 where this form would lose
+    digits (a narrow universe far from zero).
+    """
     if x <= left or x >= right:
         return 1.0 if x == centre else 0.0
     if x <= centre:

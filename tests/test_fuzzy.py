@@ -165,3 +165,17 @@ def test_partition_centres_are_segment_midpoints(lo, width, n):
     assert p.delta == pytest.approx((hi - lo) / n, rel=1e-12)
     for got, want in zip(p.centres, centres(lo, hi, n), strict=True):
         assert abs(got - want) <= tol(lo, hi)
+
+
+@given(lo=st.floats(-1e3, 1e3), width=st.floats(0.1, 1e3), n=st.integers(2, 15),
+       t=st.floats(0.0, 1.0))
+def test_partition_degrees_are_the_triangular_membership_functions(lo, width, n, t):
+    """Inside the centres, each partition degree equals the triangular membership function
+    of that subset (centre c_i, feet at c_i -/+ delta)."""
+    from rcsmflc.fuzzy import triangular
+
+    p = Partition(lo, lo + width, n)
+    c, d = p.centres, p.delta
+    x = c[0] + t * (c[-1] - c[0])
+    for mu, ci in zip(p.degrees(x), c):
+        assert mu == pytest.approx(triangular(x, ci - d, ci, ci + d), abs=1e-9)
