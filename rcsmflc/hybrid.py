@@ -54,33 +54,42 @@ class Hybrid:
         self.u_max = u_max
         self._de = Differentiator(dt_s, derivative_filter_s)
         self._alpha_v = 1.0 if speed_filter_s <= 0 else dt_s / (speed_filter_s + dt_s)
+        self._m_kp = self.m_eff_kg * kp
         self._v_f = float("nan")
-        self.f_ff_n = self.f_pd_n = self.f_rc_n = self.f_n = 0.0
+        self.f_pd_n = self.f_rc_n = self.f_n = 0.0
         self.saturation = 0
         self.held_nonfinite = 0
 
     def update(self, v: float, v_d: float, a_d: float) -> float:
-        """Total force for this step (N), within the limits; parts kept for logging."""
-        e = v - v_d
-        if e - e != 0.0:
+        """Total force for this step (N), within the limits.
+
+        The PD and adaptive parts are kept in ``f_pd_n`` and ``f_rc_n`` for logging; the
+        feedforward ``m_eff_kg * a_d`` is a function of time the runner derives itself.
+        """
+        if v - v != 0.0:
             # A non-finite speed reading never reaches the motors: hold the last force.
             self.held_nonfinite += 1
             return self.f_n
-        m = self.m_eff_kg
-        f_ff = m * a_d  # + I_R' v^2, zero for constant wheel inertia
         v_f = self._v_f
         v_f = v if v_f != v_f else v_f + self._alpha_v * (v - v_f)
         self._v_f = v_f
-        e = v_f - v_d
-        f_pd = -m * (self.kp * e + self.kd * self._de(e)) if self.kd else -m * (self.kp * e)
-        # The feedforward carries dv_d/dt, so the adaptive term sees a fixed set-point.
+        if self.kd:
+            e = v_f - v_d
+            f_pd = -self.m_eff_kg * (self.kp * e + self.kd * self._de(e))
+        else:
+            f_pd = self._m_kp * (v_d - v_f)
+        # The feedforward (+ I_R' v^2, zero for constant wheel inertia) carries dv_d/dt, so
+        # the adaptive term sees a fixed set-point.
         f_rc = self._adaptive_update(v, v_d, 0.0, self.saturation)
-        self.f_ff_n, self.f_pd_n, self.f_rc_n = f_ff, f_pd, f_rc
-        f = f_ff + f_pd + f_rc
+        self.f_pd_n = f_pd
+        self.f_rc_n = f_rc
+        f = self.m_eff_kg * a_d + f_pd + f_rc
         if f >= self.u_max:
-            self.saturation, f = 1, self.u_max
+            self.saturation = 1
+            f = self.u_max
         elif f <= self.u_min:
-            self.saturation, f = -1, self.u_min
+            self.saturation = -1
+            f = self.u_min
         else:
             self.saturation = 0
         self.f_n = f

@@ -55,4 +55,9 @@ class Plant(Protocol):
         """Return the plant to its initial state; ``seed`` drives any noise."""
 
     def step(self, u: float) -> Observation:
-        """Apply input ``u`` (clipped to the limits by the plant) for one sample."""
+        """Apply input ``u`` (clipped to the limits by the plant) for one sample.
+
+        The returned Observation may be the plant's own, updated in place by the next
+        step (the rover's is: it saves an allocation per physics step); read its fields,
+        do not keep the object.
+        """

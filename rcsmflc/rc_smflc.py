@@ -247,7 +247,7 @@ class RCSMFLC(_RCBase):
         self._alpha = 1.0 if p.edot_filter_s == 0 else 1.0 - math.exp(
             -self._m * self.dt_s / p.edot_filter_s)
         self._sum = self._sq = self._rsum = 0.0
-        self._n = 0
+        self._left = self._m  # samples until the next event
         self._ebar_prev = math.nan
         self._sem_prev = 0.0
         self._rate = 0.0
@@ -258,20 +258,21 @@ class RCSMFLC(_RCBase):
         self._u_side = {1: self.u, -1: self.u}
 
     def _update(self, y: float, y_d: float, yd_rate: float, saturation: int) -> float:
+        # Every sample lands here (the hybrid calls it at every physics step): keep it short.
         e = y - y_d
         self._sum += e
         self._sq += e * e
-        self._rsum += yd_rate
-        self._n += 1
-        if self._n < self._m:
+        if yd_rate:
+            self._rsum += yd_rate
+        self._left -= 1
+        if self._left:
             return self.u
         p = self.p
-        m = self._n
+        m = self._left = self._m
         ebar = self._sum / m
         sem = math.sqrt(max(self._sq / m - ebar * ebar, 0.0) / m)
         rate_d = self._rsum / m
         self._sum = self._sq = self._rsum = 0.0
-        self._n = 0
         ebar_prev = self._ebar_prev
         self._ebar_prev = ebar
         side = 1 if ebar > 0 else (-1 if ebar < 0 else 0)

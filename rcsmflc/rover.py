@@ -8,8 +8,9 @@ Everything physical is read from the compiled model (mass, wheel radius, torque 
 inertias, gravity), never typed in twice.
 
 Per-step cost matters (the runner calls :meth:`RoverPlant.step` at every physics step), so
-the step path uses precomputed sensor addresses, plain floats and no allocations beyond the
-returned :class:`~rcsmflc.plant.Observation`.  Per-step truth for logging is cheap to read:
+the step path uses precomputed sensor addresses, plain floats and no allocations: the
+returned :class:`~rcsmflc.plant.Observation` is the plant's own, updated in place by the next
+step (as MuJoCo's ``MjData`` is).  Per-step truth for logging is cheap to read:
 
 * attributes ``torque_nm`` (per wheel, after clipping), ``last_saturated``, ``time_s``,
   ``steps``;
@@ -242,11 +243,12 @@ class RoverPlant:
         self._noise = np.zeros(_NOISE_BLOCK)
         self._noise_i = _NOISE_BLOCK
         self.steps = 0
-        self.torque_nm = 0.0
-        self.last_saturated = False
         self._warn_counts = self._warning_counts()
         v = self._sensordata.item(self._adr_v)
-        return Observation(v + self._next_noise(), v, self._sensordata.item(self._adr_pos))
+        # one Observation, updated in place by step(): an allocation per physics step costs
+        # more than the rest of the step's bookkeeping
+        self._obs = Observation(v + self._next_noise(), v, self._sensordata.item(self._adr_pos))
+        return self._obs
 
     def step(self, u: float) -> Observation:
         """Apply total force ``u`` (N) as N equal wheel torques for one physics step.
@@ -261,22 +263,17 @@ class RoverPlant:
         tau = u * self._r_over_n
         if tau - tau != 0.0:  # NaN or +-inf (inf - inf is NaN): must never reach data.ctrl
             self._fault(f"input u = {u} is not finite (not applied to the motors)", before=True)
-        if tau > self.torque_limit_nm:
-            tau = self.torque_limit_nm
-            self.last_saturated = True
-        elif tau < -self.torque_limit_nm:
-            tau = -self.torque_limit_nm
-            self.last_saturated = True
-        else:
-            self.last_saturated = False
-        self.torque_nm = tau
+        lim = self.torque_limit_nm
+        if tau > lim:
+            tau = lim
+        elif tau < -lim:
+            tau = -lim
         self._ctrl.fill(tau)
-        d = self.data
-        m = self.model
-        _mj_step2(m, d)
-        _mj_step1(m, d)
+        _mj_step2(self.model, self.data)
+        _mj_step1(self.model, self.data)
         self.steps = k = self.steps + 1
-        v = self._sensordata.item(self._adr_v)
+        sensors = self._sensordata
+        v = sensors.item(self._adr_v)
         if not -RUNAWAY_SPEED_MPS < v < RUNAWAY_SPEED_MPS:  # also False for NaN
             self._fault(f"forward speed is {v:.4g} m/s; {self._warning_cause()}")
         if self._xmat.item(self._up_z_index) < FLIP_UP_Z:
@@ -285,16 +282,30 @@ class RoverPlant:
                 f" < {FLIP_UP_Z})")
         if k % _WARN_EVERY == 0 and self._warning_counts() != self._warn_counts:
             self._fault(self._warning_cause())
+        obs = self._obs
+        obs.y_true = v
+        obs.position_m = sensors.item(self._adr_pos)
         if self._noisy:
             i = self._noise_i
             if i == _NOISE_BLOCK:
                 self._noise = self._rng.normal(0.0, self.velocity_noise_std, _NOISE_BLOCK)
                 i = 0
             self._noise_i = i + 1
-            return Observation(v + self._noise.item(i), v, self._sensordata.item(self._adr_pos))
-        return Observation(v, v, self._sensordata.item(self._adr_pos))
+            v += self._noise.item(i)
+        obs.y = v
+        return obs
 
     # -- cheap truth for the runner ------------------------------------------------------
+
+    @property
+    def torque_nm(self) -> float:
+        """The torque every wheel got on the last step, after clipping, N m."""
+        return self._ctrl.item(0)
+
+    @property
+    def last_saturated(self) -> bool:
+        """Whether the last step's torque was at the motors' limit."""
+        return abs(self._ctrl.item(0)) >= self.torque_limit_nm
 
     @property
     def time_s(self) -> float:

@@ -19,12 +19,14 @@ from .hybrid import Hybrid
 from .metrics import PhaseSpan, rms
 from .robot import RobotError, load_robot
 from .rover import RoverPlant, roll_pitch_from_quat
-from .runner import STOPS, RunResult, _Recorder, stop_message, summarize, truncate
+from .runner import STOPS, RunResult, _Recorder, no_gc, stop_message, summarize, truncate
 from .scenario import ROOT, Scenario
 from .terrain import GradeProfile, rolling_profile
 
 #: poses for the 3-D view and the attitude metrics are sampled at this rate, Hz
 POSE_RATE_HZ = 60.0
+#: the progress callback is called once per this many pose samples (a simulated second)
+PROGRESS_EVERY_POSES = 60
 
 
 def build_profile(scn: Scenario):
@@ -90,56 +92,56 @@ def run_rover(scn: Scenario, progress=None, *, partial: bool = False,
     max_steps = int(math.ceil(max_t / dt))
     pose_every = max(1, round(1.0 / (POSE_RATE_HZ * dt)))
 
-    rec = _Recorder(ctl)
-    f_pd, f_rc, xs = [], [], []
+    rec = _Recorder(ctl, ("f_pd_n", "f_rc_n", "x_m"))
     pose_k, pose_p = [], []
     body_p, body_q = [], []
     xpos, xquat = plant.data.xpos, plant.data.xquat
     stop = None
     obs = plant.reset(scn.seed)
-    update = hyb.update
-    step = plant.step
-    grade_at = profile.grade_at
+    y, x = obs.y, obs.position_m
+    update, step = hyb.update, plant.step
     pose_view = plant.pose_view
+    # bound once: this loop runs once per physics step
+    add, last_events = rec.rows.append, rec.last_events
     wall0 = time.perf_counter()
     k = 0
-    try:
-        # Appends bound once: this loop runs once per physics step.
-        f_pd_add, f_rc_add, x_add, rec_add = f_pd.append, f_rc.append, xs.append, rec.add
-        while k < max_steps and obs.position_m < x_end:
-            t = k * dt
-            if t < ramp_s:
-                v_d, a_d = a_ramp * t, a_ramp
-            else:
-                v_d, a_d = v_target, 0.0
-            u = update(obs.y, v_d, a_d)
-            obs = step(u)
-            rec_add(obs.y, obs.y_true, u)
-            f_pd_add(hyb.f_pd_n)
-            f_rc_add(hyb.f_rc_n)
-            x_add(obs.position_m)
-            if k % pose_every == 0:
-                pose_k.append(k)
-                pose_p.append(pose_view.copy())
-                if bodies:  # only at the pose rate: the per-step path stays as lean as before
-                    body_p.append(xpos.copy())
-                    body_q.append(xquat.copy())
-                if progress is not None and len(pose_k) % 600 == 0:
-                    progress(obs.position_m / x_end)
-            k += 1
-    except STOPS as exc:
-        if not partial:
-            raise
-        stop = exc
-        n = truncate(*rec.cols.values(), f_pd, f_rc, xs)
-        # a pose sample belongs to a step that made it into the trace
-        while pose_k and pose_k[-1] >= n:
-            pose_k.pop()
-        truncate(pose_k, pose_p, *((body_p, body_q) if bodies else ()))
+    with no_gc():
+        try:
+            while k < max_steps and x < x_end:
+                t = k * dt
+                if t < ramp_s:
+                    u = update(y, a_ramp * t, a_ramp)
+                else:
+                    u = update(y, v_target, 0.0)
+                obs = step(u)
+                y, x = obs.y, obs.position_m
+                add((y, obs.y_true, u, hyb.f_pd_n, hyb.f_rc_n, x))
+                if ctl.events != last_events:
+                    last_events = rec.snap(k)
+                if k % pose_every == 0:
+                    pose_k.append(k)
+                    pose_p.append(pose_view.copy())
+                    if bodies:  # only at the pose rate: the per-step path stays as lean as before
+                        body_p.append(xpos.copy())
+                        body_q.append(xquat.copy())
+                    if progress is not None and len(pose_k) % PROGRESS_EVERY_POSES == 0:
+                        progress(x / x_end)
+                k += 1
+        except STOPS as exc:
+            if not partial:
+                raise
+            stop = exc
+            n = len(rec.rows)
+            # a pose sample belongs to a step that made it into the trace
+            while pose_k and pose_k[-1] >= n:
+                pose_k.pop()
+            truncate(pose_k, pose_p, *((body_p, body_q) if bodies else ()))
     wall = time.perf_counter() - wall0
 
-    x = np.asarray(xs)
-    u = np.asarray(rec.cols["u"])
+    cols = rec.columns_as_arrays()
+    grade_at = profile.grade_at
+    x = cols["x_m"]
+    u = cols["u"]
     # Derived once here rather than appended per step: the set-point and the feedforward are
     # functions of time, saturation is the hybrid's clip at the force limits.
     t_s = np.arange(len(x)) * dt
@@ -151,7 +153,7 @@ def run_rover(scn: Scenario, progress=None, *, partial: bool = False,
     extra = {
         "x_m": x,
         "grade": np.asarray(grade_at(x)),
-        "f_ff_n": hyb.m_eff_kg * a_d, "f_pd_n": np.asarray(f_pd), "f_rc_n": np.asarray(f_rc),
+        "f_ff_n": hyb.m_eff_kg * a_d,
         "saturated": np.abs(u) >= plant.u_max,
         "pose_step": np.asarray(pose_k, dtype=np.int64), "pose": poses,
     }
@@ -175,7 +177,7 @@ def run_rover(scn: Scenario, progress=None, *, partial: bool = False,
             continue
         name = seg_names[i] if i < len(seg_names) and seg_names[i] else f"segment-{i}"
         phases.append((name, a_idx, b_idx, grades[i]))
-    trace = rec.trace([(nm, a, b) for nm, a, b, _ in phases], dt, v_d, extra)
+    trace = rec.trace([(nm, a, b) for nm, a, b, _ in phases], dt, v_d, extra, cols)
     band = scn.metrics.band_abs if scn.metrics.band_abs is not None else (
         scn.metrics.band_rel * v_target)
     spans = [PhaseSpan(nm, a, b, band, {"grade": g}) for nm, a, b, g in phases]

@@ -12,8 +12,11 @@ the end; the Rerun recording and the metrics read those arrays.
 
 from __future__ import annotations
 
+import gc
+import itertools
 import math
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -117,6 +120,24 @@ def run(scn: Scenario, progress=None, *, partial: bool = False, bodies: bool = F
     return _run_welding(scn, progress, partial)
 
 
+@contextmanager
+def no_gc():
+    """Cyclic garbage collection off for a stepping loop (restored after).
+
+    The loop appends a row per step and makes no reference cycles, so a collection there
+    finds nothing; but the rows count toward the collector's thresholds, and the full
+    collection they trigger walks every object of the process (dm_control's, numpy's):
+    tens of milliseconds, measured as a 10-25 % slower rover run when it hit.
+    """
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if enabled:
+            gc.enable()
+
+
 def stop_message(exc: BaseException) -> str:
     """Why a run stopped early, one line."""
     return "interrupted (Ctrl-C)" if isinstance(exc, KeyboardInterrupt) else str(exc)
@@ -144,25 +165,27 @@ def _run_welding(scn: Scenario, progress=None, partial: bool = False) -> RunResu
     rec = _Recorder(ctl)
     stop = None
     wall0 = time.perf_counter()
-    try:
-        for trial in range(trials):
-            if trial:
-                ctl.end_trial()
-            rec = _Recorder(ctl)
-            obs = plant.reset(scn.seed)
-            ctl_update = ctl.update
-            step = plant.step
-            for k in range(len(ref)):
-                r = float(ref[k])
-                u = ctl_update(obs.y, r, float(rate[k]), plant.saturation)
-                obs = step(u)
-                rec.add(obs.y, obs.y_true, u)
-    except STOPS as exc:
-        if not partial:
-            raise
-        stop = exc
-        n = truncate(*rec.cols.values())
-        phases = [(name, a, min(b, n)) for name, a, b in phases if a < n]
+    with no_gc():
+        try:
+            for trial in range(trials):
+                if trial:
+                    ctl.end_trial()
+                rec = _Recorder(ctl)
+                obs = plant.reset(scn.seed)
+                ctl_update, step = ctl.update, plant.step
+                add, last_events = rec.rows.append, rec.last_events
+                for k in range(len(ref)):
+                    u = ctl_update(obs.y, float(ref[k]), float(rate[k]), plant.saturation)
+                    obs = step(u)
+                    add((obs.y, obs.y_true, u))
+                    if ctl.events != last_events:
+                        last_events = rec.snap(k)
+        except STOPS as exc:
+            if not partial:
+                raise
+            stop = exc
+            n = len(rec.rows)
+            phases = [(name, a, min(b, n)) for name, a, b in phases if a < n]
     wall = time.perf_counter() - wall0
     trace = rec.trace(phases, dt, ref)
     spans = [PhaseSpan(name, a, b, _band(scn, trace.y_d[a:b])) for name, a, b in phases]
@@ -190,40 +213,57 @@ def _band(scn: Scenario, y_d: np.ndarray) -> float:
 
 
 class _Recorder:
-    """Per-step samples in lists (cheap appends), arrays at the end.
+    """Per-step samples as rows (one append per step), arrays at the end.
 
-    Per step only what changes per step is kept (y, y_true, u and the caller's own lists);
-    the controller's inspection attributes change only when its ``events`` count does (see
-    :mod:`rcsmflc.controller`), so they are snapshot at those steps and forward-filled into
-    per-step arrays by :meth:`trace`.  Time and set-point are given to :meth:`trace` whole.
+    A row holds what changes every step: ``(y, y_true, u)`` and then the caller's own
+    ``columns`` (the rover adds forces and position).  The controller's inspection
+    attributes change only when its ``events`` count does (see :mod:`rcsmflc.controller`),
+    so the loop calls :meth:`snap` only at those steps, and :meth:`trace` forward-fills the
+    snapshots into per-step arrays; time and set-point are given to :meth:`trace` whole.
+    The loop reads like this (bound names, because it runs once per physics step)::
+
+        add, last_events = rec.rows.append, rec.last_events
+        for k ...:
+            add((y, y_true, u, ...))
+            if ctl.events != last_events:
+                last_events = rec.snap(k)
     """
 
     INSPECT = ("mode", "delta", "universe_lo", "universe_hi", "events", "crossings")
+    COLUMNS = ("y", "y_true", "u")
 
-    def __init__(self, ctl) -> None:
-        self.cols: dict[str, list] = {"y": [], "y_true": [], "u": []}
-        self._y, self._yt, self._uu = (self.cols[k].append for k in ("y", "y_true", "u"))
+    def __init__(self, ctl, columns: tuple[str, ...] = ()) -> None:
+        self.columns = self.COLUMNS + tuple(columns)
+        self.rows: list[tuple] = []
         self._ctl = ctl
-        self._last_events = None
         self._snap_k: list[int] = []
         self._snaps: list[tuple] = []
-        self._snap(0)
+        self.last_events = self.snap(0)
 
-    def _snap(self, k: int) -> None:
+    def snap(self, k: int) -> int:
+        """Snapshot the controller's inspection attributes as of step ``k``; returns its
+        ``events`` count."""
         c = self._ctl
-        self._last_events = c.events
         self._snap_k.append(k)
         self._snaps.append((c.mode, c.delta, c.universe_lo, c.universe_hi, c.events, c.crossings))
+        return c.events
 
-    def add(self, y: float, yt: float, u: float) -> None:
-        self._y(y)
-        self._yt(yt)
-        self._uu(u)
-        if self._ctl.events != self._last_events:
-            self._snap(len(self.cols["y"]) - 1)
+    def columns_as_arrays(self) -> dict[str, np.ndarray]:
+        """The rows so far as one float array per column."""
+        n, w = len(self.rows), len(self.columns)
+        flat = np.fromiter(itertools.chain.from_iterable(self.rows), dtype=float, count=n * w)
+        table = flat.reshape(n, w)
+        return {name: table[:, j].copy() for j, name in enumerate(self.columns)}
 
-    def trace(self, phases, dt_s: float, y_d: np.ndarray, extra=None) -> Trace:
-        arr = {k: np.asarray(v, dtype=float) for k, v in self.cols.items()}
+    def trace(self, phases, dt_s: float, y_d: np.ndarray, extra=None,
+              cols: dict[str, np.ndarray] | None = None) -> Trace:
+        """The run's :class:`Trace`; ``cols`` = :meth:`columns_as_arrays` if already made.
+        The caller's own columns go to ``extra`` unless ``extra`` has them already."""
+        cols = self.columns_as_arrays() if cols is None else cols
+        arr = {k: cols[k] for k in self.COLUMNS}
+        extra = dict(extra or {})
+        for k in self.columns[len(self.COLUMNS):]:
+            extra.setdefault(k, cols[k])
         n = len(arr["y"])
         arr["t_s"] = np.arange(n) * dt_s
         arr["y_d"] = np.asarray(y_d, dtype=float)[:n]
@@ -239,7 +279,7 @@ class _Recorder:
         phase = np.zeros(n, dtype=np.int64)
         for i, (_, a, b) in enumerate(phases):
             phase[a:b] = i
-        return Trace(**arr, phase=phase, extra=extra or {})
+        return Trace(**arr, phase=phase, extra=extra)
 
 
 def summarize(scn: Scenario, ctl, trace: Trace, spans: list[PhaseSpan], dt: float, wall: float,

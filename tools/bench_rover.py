@@ -33,22 +33,66 @@ from rcsmflc.rover_run import build_plant
 from rcsmflc.runner import run
 
 
-def bare_steps_per_s(scn, steps: int, torque_nm: float) -> tuple[float, float]:
-    """mj_step loop on the scenario's compiled model, constant wheel torque, ``steps`` steps.
+class BareStepper:
+    """The bare half: ``mj_step`` on its own copy of the scenario's compiled model, with a
+    constant wheel torque, advanced in chunks and timed.
 
-    The torque is the scenario run's mean, so the bare robot drives over the same terrain
-    with wheel contacts like the controlled one: a robot that left the ground would step
-    cheaper and flatter the comparison.  Returns (steps/s, final chassis x in m).
+    The chunks run inside the scenario's progress callback, so the two halves interleave
+    every few thousand steps and a slow spell of this (shared, virtual) machine hits both
+    alike; run back to back they differed by up to 2x in either direction.  The torque is
+    the scenario's mean, so the bare robot drives over the same terrain with wheel contacts
+    like the controlled one: a robot that left the ground would step cheaper and flatter
+    the comparison.
     """
-    plant = build_plant(scn)
-    model, data = plant.model, plant.data
-    plant.reset(scn.seed)
-    data.ctrl[:] = torque_nm
-    step = mujoco.mj_step
+
+    def __init__(self, scn, torque_nm: float) -> None:
+        plant = build_plant(scn)
+        self.plant, self.model, self.data = plant, plant.model, plant.data
+        plant.reset(scn.seed)
+        self.data.ctrl[:] = torque_nm
+        self.steps = 0
+        self.time_s = 0.0
+
+    def run(self, steps: int) -> float:
+        """Step ``steps`` times; returns the wall time it took, s."""
+        model, data, step = self.model, self.data, mujoco.mj_step
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            step(model, data)
+        dt = time.perf_counter() - t0
+        self.steps += steps
+        self.time_s += dt
+        return dt
+
+
+def one_round(scn, torque_nm: float, expected_steps: int, callbacks: int) -> dict:
+    """One scenario run with the bare chunks interleaved; the scenario's loop time is its
+    ``wall_time_s`` minus the time spent in the bare chunks."""
+    bare = BareStepper(scn, torque_nm)
+    chunk = max(1, expected_steps // max(1, callbacks))
+
+    def progress(_fraction: float) -> None:
+        bare.run(chunk)
+
     t0 = time.perf_counter()
-    for _ in range(steps):
-        step(model, data)
-    return steps / (time.perf_counter() - t0), float(plant.pose_view[0])
+    res = run(scn, progress)
+    wall = time.perf_counter() - t0
+    steps = res.summary["steps"]
+    inside = bare.time_s
+    if bare.steps < steps:  # the callbacks ran fewer chunks than the run had steps
+        bare.run(steps - bare.steps)
+    scenario_s = res.summary["wall_time_s"] - inside
+    return {
+        "steps": steps,
+        "scenario_steps_per_s": steps / scenario_s,
+        "bare_steps_per_s": bare.steps / bare.time_s,
+        "setup_and_report_s": wall - res.summary["wall_time_s"],
+        "torque_nm": float(res.trace.extra["torque_nm"].mean()),
+        "sim_time_s": res.summary["sim_time_s"],
+        "scenario_final_x_m": float(res.trace.extra["x_m"][-1]),
+        "bare_final_x_m": float(bare.plant.pose_view[0]),
+        "interleaved_share": inside / bare.time_s,
+    }
 
 
 def main(argv=None) -> int:
@@ -58,29 +102,31 @@ def main(argv=None) -> int:
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
     scn = scenarios.load(args.scenario)
-    scen, bare = [], []
-    steps = 0
-    outside = []
+    # a first run, not counted, gives the mean torque and the step count the rounds use
+    calls = []
+    first = run(scn, calls.append)
+    torque, steps = float(first.trace.extra["torque_nm"].mean()), first.summary["steps"]
+    rounds = []
     for _ in range(args.repeats):
-        t0 = time.perf_counter()
-        res = run(scn)
-        wall = time.perf_counter() - t0
-        steps = res.summary["steps"]
-        scen.append(steps / res.summary["wall_time_s"])
-        outside.append(wall - res.summary["wall_time_s"])
-        rate, bare_x = bare_steps_per_s(scn, steps, float(res.trace.extra["torque_nm"].mean()))
-        bare.append(rate)
+        r = one_round(scn, torque, steps, len(calls))
+        torque, steps = r["torque_nm"], r["steps"]
+        rounds.append(r)
+    scen = [r["scenario_steps_per_s"] for r in rounds]
+    bare = [r["bare_steps_per_s"] for r in rounds]
+    ratios = [a / b for a, b in zip(scen, bare)]
+    last = rounds[-1]
     out = {
         "scenario": args.scenario,
-        "steps": steps,
+        "steps": last["steps"],
         "scenario_steps_per_s": statistics.median(scen),
         "bare_steps_per_s": statistics.median(bare),
-        "ratio": statistics.median(a / b for a, b in zip(scen, bare)),
-        "ratios": [a / b for a, b in zip(scen, bare)],
-        "real_time_factor": statistics.median(scen) * res.summary["sim_time_s"] / steps,
-        "setup_and_report_s": statistics.median(outside),
-        "scenario_final_x_m": float(res.trace.extra["x_m"][-1]),
-        "bare_final_x_m": bare_x,
+        "ratio": statistics.median(ratios),
+        "ratios": ratios,
+        "real_time_factor": statistics.median(scen) * last["sim_time_s"] / last["steps"],
+        "setup_and_report_s": statistics.median(r["setup_and_report_s"] for r in rounds),
+        "scenario_final_x_m": last["scenario_final_x_m"],
+        "bare_final_x_m": last["bare_final_x_m"],
+        "bare_share_interleaved": min(r["interleaved_share"] for r in rounds),
         "repeats": args.repeats,
     }
     if args.json:
