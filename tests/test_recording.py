@@ -365,8 +365,11 @@ def test_ctrl_c_exits_130_and_leaves_a_recording_of_what_ran(tmp_path):
          "terrain.rolling_length_m=3000", "--rrd", str(path)],
         cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
-        first = proc.stderr.readline()  # progress starts after 2 s of simulation
-        assert "%" in first, first
+        # progress shows after 2 s (setup included), then once a second: the second line
+        # comes when the stepping has been going for a second
+        for _ in range(2):
+            line = proc.stderr.readline()
+            assert "%" in line, line
         proc.send_signal(signal.SIGINT)
         out, err = proc.communicate(timeout=60)
     finally:
