@@ -68,15 +68,21 @@ class Controller:
     def update(self, y: float, y_d: float, yd_rate: float = 0.0, saturation: int = 0) -> float:
         """One control update; returns the plant input, finite and within the limits."""
         if (y - y) + (y_d - y_d) + (yd_rate - yd_rate) != 0.0:  # NaN if any is NaN or inf
-            # Hold: a NaN/inf measurement must not reach the actuator nor the law's memory.
-            self.held_nonfinite += 1
-            return self.u
-        u = self._update(y, y_d, yd_rate, saturation)
+            return self._hold()
+        return self._limit(self._update(y, y_d, yd_rate, saturation))
+
+    def _hold(self) -> float:
+        """A NaN/inf measurement must not reach the actuator nor the law's memory: hold the
+        last output and count the sample."""
+        self.held_nonfinite += 1
+        return self.u
+
+    def _limit(self, u: float) -> float:
+        """The law's output made safe: a NaN (finite but absurd inputs can overflow inside a
+        law, inf - inf) is held and counted, +-inf saturates like any demand past the
+        limits."""
         if u != u:
-            # Finite but absurd inputs can overflow inside a law (inf - inf): hold, count it.
-            self.held_nonfinite += 1
-            return self.u
-        # +-inf (an overflowing demand) saturates like any other demand past the limits.
+            return self._hold()
         if u > self.u_max:
             u = self.u_max
         elif u < self.u_min:

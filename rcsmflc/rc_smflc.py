@@ -257,9 +257,16 @@ class RCSMFLC(_RCBase):
         self.expansions = 0
         self._u_side = {1: self.u, -1: self.u}
 
-    def _update(self, y: float, y_d: float, yd_rate: float, saturation: int) -> float:
-        # Every sample lands here (the hybrid calls it at every physics step): keep it short.
+    def update(self, y: float, y_d: float, yd_rate: float = 0.0, saturation: int = 0) -> float:
+        """Per sample: add the error to the event period's sums; act at the period's end.
+
+        The base class's update, with the samples between events kept to a few additions:
+        the hybrid calls this at every physics step, and a second call layer there costs a
+        measurable share of the step.
+        """
         e = y - y_d
+        if (e - e) + (yd_rate - yd_rate) != 0.0:  # NaN if any input is NaN or inf
+            return self._hold()
         self._sum += e
         self._sq += e * e
         if yd_rate:
@@ -267,6 +274,10 @@ class RCSMFLC(_RCBase):
         self._left -= 1
         if self._left:
             return self.u
+        return self._limit(self._event(saturation))
+
+    def _event(self, saturation: int) -> float:
+        """One event: R1-R4 on the period's mean error, narrowing, re-expansion, tracking."""
         p = self.p
         m = self._left = self._m
         ebar = self._sum / m

@@ -45,8 +45,10 @@ _PREFIX = "rover/"
 _NOISE_BLOCK = 4096
 #: a forward speed beyond this is a runaway simulation, not a robot (m/s)
 RUNAWAY_SPEED_MPS = 50.0
-#: MuJoCo's warning counters are read every this many steps (a cost per read of ~0.3 us)
-_WARN_EVERY = 64
+#: MuJoCo's warning counters and the chassis' tilt are read every this many steps (0.13 s at
+#: 2 ms): a robot takes longer than that to tip over, and a per-step read of both would cost
+#: about 3 % of the physics step
+_CHECK_EVERY = 64
 _WARNINGS = (
     (mujoco.mjtWarning.mjWARN_BADQACC, "bad qacc (MuJoCo mjWARN_BADQACC: accelerations diverged)"),
     (mujoco.mjtWarning.mjWARN_BADQVEL, "NaN/inf or huge qvel (MuJoCo mjWARN_BADQVEL)"),
@@ -257,8 +259,8 @@ class RoverPlant:
         ------
         PlantFault
             ``u`` is NaN/inf (it never reaches the motors), or the state went bad: a NaN or
-            runaway speed, MuJoCo's bad qacc/qvel/qpos warnings (read every ``_WARN_EVERY``
-            steps), or the robot flipped.  The message names step, time and cause.
+            runaway speed, MuJoCo's bad qacc/qvel/qpos warnings or the robot flipped
+            (both read every ``_CHECK_EVERY`` steps).  The message names step, time and cause.
         """
         tau = u * self._r_over_n
         if tau - tau != 0.0:  # NaN or +-inf (inf - inf is NaN): must never reach data.ctrl
@@ -276,12 +278,8 @@ class RoverPlant:
         v = sensors.item(self._adr_v)
         if not -RUNAWAY_SPEED_MPS < v < RUNAWAY_SPEED_MPS:  # also False for NaN
             self._fault(f"forward speed is {v:.4g} m/s; {self._warning_cause()}")
-        if self._xmat.item(self._up_z_index) < FLIP_UP_Z:
-            self._fault(
-                f"robot flipped (chassis up-axis z = {self._xmat.item(self._up_z_index):.2f}"
-                f" < {FLIP_UP_Z})")
-        if k % _WARN_EVERY == 0 and self._warning_counts() != self._warn_counts:
-            self._fault(self._warning_cause())
+        if k % _CHECK_EVERY == 0:
+            self._check_state()
         obs = self._obs
         obs.y_true = v
         obs.position_m = sensors.item(self._adr_pos)
@@ -390,6 +388,14 @@ class RoverPlant:
                   if n > n0]
         self._warn_counts = counts
         return "; ".join(causes) or "the state became invalid"
+
+    def _check_state(self) -> None:
+        """PlantFault if MuJoCo warned since the last check or the robot has flipped."""
+        if self._warning_counts() != self._warn_counts:
+            self._fault(self._warning_cause())
+        up_z = self._xmat.item(self._up_z_index)
+        if up_z < FLIP_UP_Z:
+            self._fault(f"robot flipped (chassis up-axis z = {up_z:.2f} < {FLIP_UP_Z})")
 
     def _fault(self, cause: str, before: bool = False) -> None:
         # time from the step count: the state (and data.time) may be invalid by now

@@ -8,6 +8,7 @@ import mujoco
 import numpy as np
 import pytest
 
+from rcsmflc import rover
 from rcsmflc.plant import PlantFault
 from rcsmflc.rover import RoverPlant, roll_pitch_from_quat
 from rcsmflc.terrain import GradeProfile, build_arena, build_world, rolling_profile
@@ -85,13 +86,16 @@ def test_non_finite_input_never_reaches_the_motors(bad):
 
 
 def test_flipped_robot_raises_plant_fault():
-    """An upside-down chassis (up axis pointing down) is reported as flipped, with step/time."""
+    """An upside-down chassis (up axis pointing down) is reported as flipped, with step and
+    time, at the first state check (the tilt is read every ``_CHECK_EVERY`` steps)."""
     plant = RoverPlant(GradeProfile([(30.0, 0.0)]))
     plant.data.qpos[2] += 1.0                  # lift it clear of the ground
     plant.data.qpos[3:7] = [0.0, 1.0, 0.0, 0.0]  # 180 deg about x
     mujoco.mj_forward(plant.model, plant.data)
-    with pytest.raises(PlantFault, match=r"step 1, t = 0\.002 s: robot flipped"):
-        plant.step(0.0)
+    n = rover._CHECK_EVERY
+    with pytest.raises(PlantFault, match=rf"step {n}, t = {n * 0.002:.3f} s: robot flipped"):
+        for _ in range(n):
+            plant.step(0.0)
 
 
 def test_invalid_state_raises_plant_fault_not_nan():
