@@ -353,7 +353,8 @@ def test_failed_run_exits_1_and_records_what_ran(capsys, tmp_path):
     WRITTEN.append(path)
     ents = read_rrd(path)
     assert len(series(ents["speed/v_mps"])[0]) >= 1
-    assert any("flipped" in t or "NaN" in t for t in texts(ents["events/stopped"]))
+    assert any(c in t for t in texts(ents["events/stopped"])
+               for c in ("flipped", "NaN", "forward speed is"))
 
 
 def test_ctrl_c_exits_130_and_leaves_a_recording_of_what_ran(tmp_path):

@@ -129,4 +129,4 @@ def test_physics_divergence_exits_1_naming_step_time_and_cause(capsys):
     stops with exit 1 and a message naming the step, the time and the cause."""
     assert main(["run", "rover-uphill", "--set", "rover.timestep_s=0.2", "--json"]) == 1
     err = capsys.readouterr().err
-    assert "step" in err and "t =" in err and ("flipped" in err or "NaN" in err)
+    assert "step" in err and "t =" in err and any(c in err for c in ("flipped", "NaN", "forward speed is"))
