@@ -101,8 +101,7 @@ def check_feasible(
 
 
 # bound once: a module attribute lookup per physics step is measurable next to mj_step
-_mj_step1 = mujoco.mj_step1
-_mj_step2 = mujoco.mj_step2
+_mj_step = mujoco.mj_step
 
 
 class RoverPlant:
@@ -220,6 +219,8 @@ class RoverPlant:
         # the chassis is the body of the imu site (the robot's first body)
         self._chassis_id = int(m.site_bodyid[m.site(_PREFIX + "imu").id])
         self._sensordata = self.data.sensordata
+        # indexing a memoryview gives a float in half the time of ndarray.item
+        self._sensors = memoryview(self.data.sensordata)
         self._xmat = self.data.xmat
         self._ctrl = self.data.ctrl
         self._up_z_index = self._chassis_id * 9 + 8  # xmat row-major: R[2,2]
@@ -236,8 +237,7 @@ class RoverPlant:
     def reset(self, seed: int) -> Observation:
         """Back to the start pose at rest (x = 0.5 m); ``seed`` re-seeds the velocity noise."""
         mujoco.mj_resetData(self.model, self.data)
-        # the step path is mj_step2 then mj_step1 (so the sensors describe the state after
-        # the step); mj_forward provides the step-1 quantities the first mj_step2 needs
+        # the sensors of the start state, for the first measurement
         mujoco.mj_forward(self.model, self.data)
         self._rng = np.random.default_rng(seed)
         # noise is drawn in blocks: one Generator call per step would cost more than the rest
@@ -271,18 +271,20 @@ class RoverPlant:
         elif tau < -lim:
             tau = -lim
         self._ctrl.fill(tau)
-        _mj_step2(self.model, self.data)
-        _mj_step1(self.model, self.data)
+        # mj_step evaluates the sensors before it integrates: the reading is the state at
+        # the start of this step, a one-sample measurement delay (as a digital controller
+        # has), and row k of a trace is the state at t = k dt
+        _mj_step(self.model, self.data)
         self.steps = k = self.steps + 1
-        sensors = self._sensordata
-        v = sensors.item(self._adr_v)
+        sensors = self._sensors
+        v = sensors[self._adr_v]
         if not -RUNAWAY_SPEED_MPS < v < RUNAWAY_SPEED_MPS:  # also False for NaN
             self._fault(f"forward speed is {v:.4g} m/s; {self._warning_cause()}")
         if k % _CHECK_EVERY == 0:
             self._check_state()
         obs = self._obs
         obs.y_true = v
-        obs.position_m = sensors.item(self._adr_pos)
+        obs.position_m = sensors[self._adr_pos]
         if self._noisy:
             i = self._noise_i
             if i == _NOISE_BLOCK:
