@@ -47,6 +47,12 @@ class Hybrid:
                  derivative_filter_s: float = 0.05, speed_filter_s: float = 0.0) -> None:
         self.adaptive = adaptive
         self._adaptive_update = adaptive.update  # bound once: called every physics step
+        # Multi-rate: a law that acts once per event period (the robust RC-SMFLC, see its
+        # ``update_window``) is given the period's error sums from here, so between events
+        # the physics step makes one Python call less (measured: about 3 % of the step).
+        self._event_n = int(getattr(adaptive, "samples_per_event", 0))
+        self._sum_e = self._sum_e2 = 0.0
+        self._left = self._event_n
         self.m_eff_kg = mass_kg + reflected_inertia_kg
         self.kp = kp
         self.kd = kd
@@ -56,7 +62,8 @@ class Hybrid:
         self._alpha_v = 1.0 if speed_filter_s <= 0 else dt_s / (speed_filter_s + dt_s)
         self._m_kp = self.m_eff_kg * kp
         self._v_f = float("nan")
-        self.f_pd_n = self.f_rc_n = self.f_n = 0.0
+        self.f_pd_n = self.f_n = 0.0
+        self.f_rc_n = adaptive.u
         self.saturation = 0
         self.held_nonfinite = 0
 
@@ -80,7 +87,20 @@ class Hybrid:
             f_pd = self._m_kp * (v_d - v_f)
         # The feedforward (+ I_R' v^2, zero for constant wheel inertia) carries dv_d/dt, so
         # the adaptive term sees a fixed set-point.
-        f_rc = self._adaptive_update(v, v_d, 0.0, self.saturation)
+        if self._event_n:
+            e = v - v_d
+            self._sum_e += e
+            self._sum_e2 += e * e
+            self._left -= 1
+            if self._left:
+                f_rc = self.f_rc_n  # held between events
+            else:
+                f_rc = self.adaptive.update_window(self._sum_e, self._sum_e2, self._event_n,
+                                                   self.saturation)
+                self._sum_e = self._sum_e2 = 0.0
+                self._left = self._event_n
+        else:
+            f_rc = self._adaptive_update(v, v_d, 0.0, self.saturation)
         self.f_pd_n = f_pd
         self.f_rc_n = f_rc
         f = self.m_eff_kg * a_d + f_pd + f_rc

@@ -244,6 +244,8 @@ class RCSMFLC(_RCBase):
         self._set_universe(*self._initial_universe(p.initial_width_frac * span))
         self._min_width = p.n_subsets * p.min_delta_frac * span
         self._m = max(1, round(p.event_period_s / self.dt_s))
+        #: samples per event period (the law acts once per period, on its mean error)
+        self.samples_per_event = self._m
         self._alpha = 1.0 if p.edot_filter_s == 0 else 1.0 - math.exp(
             -self._m * self.dt_s / p.edot_filter_s)
         self._sum = self._sq = self._rsum = 0.0
@@ -260,9 +262,7 @@ class RCSMFLC(_RCBase):
     def update(self, y: float, y_d: float, yd_rate: float = 0.0, saturation: int = 0) -> float:
         """Per sample: add the error to the event period's sums; act at the period's end.
 
-        The base class's update, with the samples between events kept to a few additions:
-        the hybrid calls this at every physics step, and a second call layer there costs a
-        measurable share of the step.
+        The base class's update, with the samples between events kept to a few additions.
         """
         e = y - y_d
         if (e - e) + (yd_rate - yd_rate) != 0.0:  # NaN if any input is NaN or inf
@@ -274,16 +274,28 @@ class RCSMFLC(_RCBase):
         self._left -= 1
         if self._left:
             return self.u
-        return self._limit(self._event(saturation))
-
-    def _event(self, saturation: int) -> float:
-        """One event: R1-R4 on the period's mean error, narrowing, re-expansion, tracking."""
-        p = self.p
-        m = self._left = self._m
-        ebar = self._sum / m
-        sem = math.sqrt(max(self._sq / m - ebar * ebar, 0.0) / m)
-        rate_d = self._rsum / m
+        sums = self._sum, self._sq, self._m, saturation, self._rsum
         self._sum = self._sq = self._rsum = 0.0
+        self._left = self._m
+        return self.update_window(*sums)
+
+    def update_window(self, sum_e: float, sum_e2: float, n: int, saturation: int = 0,
+                      sum_rate: float = 0.0) -> float:
+        """One event from the sums over its period of ``n`` samples: of the error, of its
+        square and of the set-point rate.  Returns the new output (held until the next).
+
+        For a caller that runs this law on its event time scale itself
+        (:class:`rcsmflc.hybrid.Hybrid`, whose PD acts every physics step); ``n`` is
+        ``samples_per_event``.  :meth:`update` ends every period with this call.
+        """
+        ebar = sum_e / n
+        sem = math.sqrt(max(sum_e2 / n - ebar * ebar, 0.0) / n)
+        return self._limit(self._event(ebar, sem, sum_rate / n, saturation))
+
+    def _event(self, ebar: float, sem: float, rate_d: float, saturation: int) -> float:
+        """One event: R1-R4 on the period's mean error ``ebar`` (standard error ``sem``),
+        narrowing, re-expansion, set-point tracking."""
+        p = self.p
         ebar_prev = self._ebar_prev
         self._ebar_prev = ebar
         side = 1 if ebar > 0 else (-1 if ebar < 0 else 0)

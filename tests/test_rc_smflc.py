@@ -197,3 +197,27 @@ def test_robust_ignores_noise_for_reversals():
         ctl.update(90.0 + rng.normal(0.0, 1e-6), 100.0, 0.0, 0)
         modes.add(ctl.mode)
     assert modes == {1}
+
+
+def test_robust_update_window_is_the_per_sample_law_on_the_period_sums():
+    """Multi-rate use (the hybrid): feeding the robust law the sums of each event period
+    through ``update_window`` gives the same outputs, modes and universes as feeding it every
+    sample through ``update`` (so the hybrid's shortcut changes no figure)."""
+    import numpy as np
+
+    rng = np.random.default_rng(1)
+    a, b = robust(u0=5.0, event_period_s=0.1), robust(u0=5.0, event_period_s=0.1)
+    n = a.samples_per_event
+    assert n == 10
+    y = 40.0  # a first-order "plant" y -> 8 u per event, set-point 60 (u* = 7.5), noisy
+    for _ in range(60):
+        ys = [y + rng.normal(0.0, 0.5) for _ in range(n)]
+        for yk in ys:
+            ua = a.update(yk, 60.0, 0.0, 0)
+        errs = [yk - 60.0 for yk in ys]
+        ub = b.update_window(sum(errs), sum(e * e for e in errs), n, 0)
+        assert ua == ub
+        assert (a.mode, a.delta, a.universe_lo, a.universe_hi, a.events, a.crossings) == (
+            b.mode, b.delta, b.universe_lo, b.universe_hi, b.events, b.crossings)
+        y += 0.5 * (8.0 * ua - y)
+    assert a.events == 60 and a.crossings > 0
