@@ -22,7 +22,10 @@ step (as MuJoCo's ``MjData`` is).  Per-step truth for logging is cheap to read:
 
 The measured speed is the chassis velocimeter's forward component (chassis frame), i.e. the
 speed along the slope; the path coordinate reported as ``position_m`` is the chassis x (the
-terrain's segments are laid out in x).
+terrain's segments are laid out in x).  A step is one ``mj_step``, which evaluates the
+sensors before it integrates: what :meth:`RoverPlant.step` returns is the state at the start
+of that step, so the controller acts with a one-sample (one physics step) measurement delay,
+as a digital controller does, and sample k of a run is the state at t = k dt.
 """
 
 from __future__ import annotations
