@@ -1,21 +1,26 @@
 """Throughput of a rover scenario against bare MuJoCo stepping of the same model.
 
-    python tools/bench_rover.py [--scenario rover-uphill] [--repeats 3] [--json]
+    python tools/bench_rover.py [--scenario rover-uphill] [--repeats 7] [--json]
 
-Measures, in one process and interleaved (``repeats`` rounds, median of each):
+Measures, in one process, ``repeats`` rounds after one uncounted run (medians reported):
 
 ``scenario_steps_per_s``
     physics steps per wall second of the scenario's stepping loop (``rcsmflc.runner.run``,
-    its ``wall_time_s``): physics, the hybrid law, the adaptive term, the plant's fault
-    checks and the per-step bookkeeping.  Building the world before the loop and the
-    metrics after it are setup and reporting, reported apart as ``setup_and_report_s``;
+    its ``wall_time_s`` less the bare chunks run inside it): physics, the hybrid law, the
+    adaptive term, the plant's fault checks and the per-step bookkeeping.  Building the
+    world before the loop and the metrics after it are setup and reporting, reported apart
+    as ``setup_and_report_s``;
 ``bare_steps_per_s``
-    steps per second of a Python loop of ``mujoco.mj_step`` on the same compiled model with
-    a constant control, as many steps as the scenario took;
+    steps per second of a Python loop of ``mujoco.mj_step`` on its own copy of the same
+    compiled model with a constant control, as many steps as the scenario took, run in
+    chunks from the scenario's progress callback (once per simulated second), so the two
+    halves interleave (see :class:`BareStepper`);
 ``ratio``
-    the median over the rounds of each round's quotient (the two halves of a round run
-    back to back, so a slow spell of the machine hits both); the target is >= 0.8
-    (controller and bookkeeping <= 25 % of the physics).
+    the median over the rounds of each round's quotient; the target is >= 0.8 (controller
+    and bookkeeping <= 25 % of the physics).
+
+``bare_share_interleaved`` is the smallest share of a round's bare steps that ran inside the
+scenario's loop (the rest run right after it).
 """
 
 from __future__ import annotations
