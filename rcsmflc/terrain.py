@@ -30,13 +30,13 @@ height above the terrain and vertical velocity on the flat run-in.
 ============================  =====================  =====================  =======================
 figure                        segments               heightfield            heightfield, rough 5 mm
 ============================  =====================  =====================  =======================
-grade error, mean |.|         <= 3.3e-5              <= 2.2e-5              <= 1.6e-3
-grade error, max |.|          4.8e-4                 3.1e-4                 4.5e-2
-height jitter, std / p-p      1e-9 / 9e-9 m          3.8e-5 / 2.1e-4 m      3.3e-3 / 2.6e-2 m
-vertical velocity std / p-p   5e-9 / 3.5e-8 m/s      5.9e-3 / 4.1e-2 m/s    0.10 / 0.84 m/s
-lateral drift over 130 m      1e-10 m                1.0e-2 m               0.64 m (max 1.3 m)
-max |roll|                    2e-11 deg              0.02 deg               2.3 deg
-us per mj_step / plant step   9.8-10.5 / 10.8-11.5   24-25 / 25-25.5        27 / 28
+grade error, mean |.|         <= 3.2e-5              <= 1.7e-5              <= 1.6e-3
+grade error, max |.|          6.3e-4                 3.1e-4                 3.1e-2
+height jitter, std / p-p      1e-9 / 9e-9 m          3.8e-5 / 2.1e-4 m      3.4e-3 / 2.2e-2 m
+vertical velocity std / p-p   5e-9 / 3.4e-8 m/s      5.8e-3 / 3.5e-2 m/s    0.12 / 0.87 m/s
+lateral drift over 130 m      8e-10 m                4.2e-3 m               0.02 m (max 1.8 m)
+max |roll|                    1e-10 deg              0.02 deg               2.2 deg
+us per mj_step / plant step   9.3-9.6 / 9.5-10.0     23-24 / 23.5-24        25 / 25
 ============================  =====================  =====================  =======================
 
 On ``segments`` the rover is symmetric to rounding: over 300 m of 15 % grade drift stays
