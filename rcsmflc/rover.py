@@ -221,7 +221,6 @@ class RoverPlant:
             raise ValueError("robot: chassis_quat must follow chassis_pos in <sensor>")
         # the chassis is the body of the imu site (the robot's first body)
         self._chassis_id = int(m.site_bodyid[m.site(_PREFIX + "imu").id])
-        self._sensordata = self.data.sensordata
         # indexing a memoryview gives a float in half the time of ndarray.item
         self._sensors = memoryview(self.data.sensordata)
         self._xmat = self.data.xmat
@@ -249,10 +248,10 @@ class RoverPlant:
         self._noise_i = _NOISE_BLOCK
         self.steps = 0
         self._warn_counts = self._warning_counts()
-        v = self._sensordata.item(self._adr_v)
+        v = self._sensors[self._adr_v]
         # one Observation, updated in place by step(): an allocation per physics step costs
         # more than the rest of the step's bookkeeping
-        self._obs = Observation(v + self._next_noise(), v, self._sensordata.item(self._adr_pos))
+        self._obs = Observation(v + self._next_noise(), v, self._sensors[self._adr_pos])
         return self._obs
 
     def step(self, u: float) -> Observation:
@@ -330,7 +329,7 @@ class RoverPlant:
 
     def grade_under_robot(self) -> float:
         """Profile grade at the chassis x (the ground truth the controller does not see)."""
-        return self.profile.grade_at(self._sensordata.item(self._adr_pos))
+        return self.profile.grade_at(self._sensors[self._adr_pos])
 
     def pitch_error_rad(self) -> float:
         """Chassis pitch minus atan(grade under the robot), rad."""
@@ -338,7 +337,7 @@ class RoverPlant:
 
     def lateral_m(self) -> float:
         """Chassis y (lateral drift from the start line), m."""
-        return self._sensordata.item(self._adr_pos + 1)
+        return self._sensors[self._adr_pos + 1]
 
     def wheel_torque_nm(self, u) -> np.ndarray:
         """Per-wheel torque (N m) that total force(s) ``u`` (N) give, clipped as :meth:`step` does."""
@@ -361,7 +360,7 @@ class RoverPlant:
 
     def wheel_speeds_rad_s(self) -> list[float]:
         """Wheel joint velocities in the order of ``wheel_names``, rad/s."""
-        return [self._sensordata.item(a) for a in self._adr_wheels]
+        return [self._sensors[a] for a in self._adr_wheels]
 
     # -- model facts -----------------------------------------------------------------------
 
