@@ -99,6 +99,7 @@ from pathlib import Path
 from urllib.parse import urlparse
 
 import numpy as np
+import pyarrow as pa
 import rerun as rr
 import rerun.blueprint as rrb
 
@@ -219,8 +220,74 @@ def change_points(values: np.ndarray) -> np.ndarray:
     return np.flatnonzero(keep)
 
 
-def _indexes(t_s: np.ndarray, steps: np.ndarray) -> list:
-    return [rr.TimeColumn(TIME, duration=t_s), rr.TimeColumn(STEP, sequence=steps)]
+class _Arrow:
+    """A ready pyarrow array under Rerun's column protocols: ``TimeColumnLike`` (with a
+    timeline ``name``) and ``ComponentBatchLike``."""
+
+    __slots__ = ("name", "array")
+
+    def __init__(self, array: pa.Array, name: str = "") -> None:
+        self.name, self.array = name, array
+
+    def timeline_name(self) -> str:
+        return self.name
+
+    def as_arrow_array(self) -> pa.Array:
+        return self.array
+
+
+class Timelines:
+    """The ``sim_time`` and ``step`` index columns of a run's samples, converted once.
+
+    All the series of a run share them, and :meth:`at` picks the samples a change-point
+    series keeps.  Rerun's ``rr.TimeColumn`` would convert its input again for every
+    series: a fifth of the write, measured, for the same columns.
+    """
+
+    def __init__(self, t_s: np.ndarray, steps: np.ndarray) -> None:
+        # the conversion rr.TimeColumn(duration=seconds) does, once
+        self._ns = (np.asarray(t_s, dtype=np.float64) * 1e9).astype("timedelta64[ns]")
+        self._steps = np.asarray(steps, dtype=np.int64)
+        self.all = self._columns(self._ns, self._steps)
+
+    def __len__(self) -> int:
+        return len(self._steps)
+
+    def at(self, idx: np.ndarray) -> list[_Arrow]:
+        """The index columns of the samples ``idx`` (positions into this run's samples)."""
+        return self._columns(self._ns[idx], self._steps[idx])
+
+    @staticmethod
+    def _columns(ns: np.ndarray, steps: np.ndarray) -> list[_Arrow]:
+        return [_Arrow(pa.array(ns, pa.duration("ns")), TIME),
+                _Arrow(pa.array(steps, pa.int64()), STEP)]
+
+
+_SCALARS = rr.Scalars.descriptor_scalars()
+_TRANSLATION = rr.Transform3D.descriptor_translation()
+_QUATERNION = rr.Transform3D.descriptor_quaternion()
+
+
+def _column(descriptor, array: pa.Array) -> rr.ComponentColumn:
+    """One element of ``array`` per row."""
+    return rr.ComponentColumn(descriptor, _Arrow(array),
+                              offsets=np.arange(len(array) + 1, dtype=np.int32))
+
+
+def _scalar_column(values: np.ndarray) -> rr.ComponentColumn:
+    """One scalar per row: what ``rr.Scalars.columns(scalars=values)`` sends, built straight
+    from the array (that call's generic conversions were a tenth of the write)."""
+    return _column(_SCALARS, pa.array(np.ascontiguousarray(values, dtype=np.float64)))
+
+
+def _vector_column(descriptor, values: np.ndarray) -> rr.ComponentColumn:
+    """One float32 vector per row (rows of ``values``), Rerun's layout of a 3-D vector or a
+    quaternion component."""
+    values = np.ascontiguousarray(values, dtype=np.float32)
+    width = values.shape[1]
+    kind = pa.list_(pa.field("item", pa.float32(), nullable=False), width)
+    return _column(descriptor, pa.FixedSizeListArray.from_arrays(pa.array(values.ravel()),
+                                                                 type=kind))
 
 
 def log_series_style(rec: rr.RecordingStream, path: str, name: str, color,
@@ -229,39 +296,39 @@ def log_series_style(rec: rr.RecordingStream, path: str, name: str, color,
     rec.log(path, rr.SeriesLines(names=name, colors=color, widths=width), static=True)
 
 
-def log_scalar_series(rec: rr.RecordingStream, path: str, t_s: np.ndarray, values: np.ndarray,
-                      dense_index: list | None = None) -> int:
-    """One series as one column batch: every step, or its change points only.
+def log_scalar_series(rec: rr.RecordingStream, path: str, index: Timelines,
+                      values: np.ndarray, dense: bool = False) -> int:
+    """One series as one column batch: every sample (``dense``), or its change points only.
 
-    ``dense_index`` (the run's ``_indexes`` of every step, built once and shared by all the
-    dense series) selects every step; without it the series is reduced to
-    :func:`change_points`.  Returns the number of rows sent.
+    ``index`` holds the run's timelines of every sample.  Returns the number of rows sent.
     """
     values = np.asarray(values, dtype=np.float64)
-    if dense_index is not None:
-        indexes, n = dense_index, len(values)
+    if dense:
+        indexes = index.all
     else:
         idx = change_points(values)
-        indexes, values, n = _indexes(t_s[idx], idx), values[idx], len(idx)
-    rec.send_columns(path, indexes=indexes, columns=rr.Scalars.columns(scalars=values))
-    return n
+        if len(idx) < len(values):
+            indexes, values = index.at(idx), values[idx]
+        else:  # changes every sample (forces, torque): nothing to drop
+            indexes = index.all
+    rec.send_columns(path, indexes=indexes, columns=[_scalar_column(values)])
+    return len(values)
 
 
-def log_points_series(rec: rr.RecordingStream, path: str, name: str, color, t_s: np.ndarray,
-                      steps: np.ndarray, values: np.ndarray) -> None:
-    """Marks at chosen samples (a scalar series drawn as points, e.g. the crossings)."""
+def log_points_series(rec: rr.RecordingStream, path: str, name: str, color, index: Timelines,
+                      idx: np.ndarray, values: np.ndarray) -> None:
+    """Marks at the samples ``idx`` (a scalar series drawn as points, e.g. the crossings)."""
     rec.log(path, rr.SeriesPoints(names=name, colors=color, markers="circle", marker_sizes=4.0),
             static=True)
-    rec.send_columns(path, indexes=_indexes(t_s, steps),
-                     columns=rr.Scalars.columns(scalars=np.asarray(values, dtype=np.float64)))
+    rec.send_columns(path, indexes=index.at(idx), columns=[_scalar_column(values)])
 
 
-def log_text_events(rec: rr.RecordingStream, path: str, t_s: np.ndarray, steps: np.ndarray,
+def log_text_events(rec: rr.RecordingStream, path: str, index: Timelines, idx: np.ndarray,
                     texts: list[str], level: str = "INFO") -> None:
-    """One TextLog row per event, in one batch."""
+    """One TextLog row per event (at the samples ``idx``), in one batch."""
     if len(texts) == 0:
         return
-    rec.send_columns(path, indexes=_indexes(t_s, steps),
+    rec.send_columns(path, indexes=index.at(idx),
                      columns=rr.TextLog.columns(text=texts, level=[level] * len(texts)))
 
 
@@ -476,12 +543,13 @@ def drawn_bodies(result: RunResult) -> list[tuple[int, str, Sequence | None]]:
     return [(b, name, None) for b, name in robot_bodies(result.model)]
 
 
-def log_body_poses(rec: rr.RecordingStream, path: str, t_s: np.ndarray, steps: np.ndarray,
-                   pos: np.ndarray, quat_wxyz: np.ndarray) -> None:
-    """One body's world pose over the pose samples, as one Transform3D column batch."""
-    rec.send_columns(path, indexes=_indexes(t_s, steps),
-                     columns=rr.Transform3D.columns(translation=pos,
-                                                    quaternion=_quat_xyzw(quat_wxyz)))
+def log_body_poses(rec: rr.RecordingStream, path: str, index: Timelines, pos: np.ndarray,
+                   quat_xyzw: np.ndarray) -> None:
+    """One body's world pose at the pose samples ``index``, as one Transform3D column batch
+    (what ``rr.Transform3D.columns(translation=, quaternion=)`` sends)."""
+    rec.send_columns(path, indexes=index.all,
+                     columns=[_vector_column(_TRANSLATION, pos),
+                              _vector_column(_QUATERNION, quat_xyzw)])
 
 
 #: pose samples per segment of the logged path: the trail grows in steps of this many
@@ -489,8 +557,8 @@ def log_body_poses(rec: rr.RecordingStream, path: str, t_s: np.ndarray, steps: n
 PATH_SAMPLES_PER_SEGMENT = 4
 
 
-def log_path(rec: rr.RecordingStream, path: str, t_s: np.ndarray, steps: np.ndarray,
-             xyz: np.ndarray, color) -> None:
+def log_path(rec: rr.RecordingStream, path: str, index: Timelines, xyz: np.ndarray,
+             color) -> None:
     """The path travelled, as short strips through consecutive pose samples.
 
     The blueprint shows this entity over all time up to the cursor, so the path grows as
@@ -510,8 +578,7 @@ def log_path(rec: rr.RecordingStream, path: str, t_s: np.ndarray, steps: np.ndar
     take = np.maximum(take, np.concatenate([[0], ends[:-1]])[:, None])
     strips = xyz[take]
     rec.log(path, rr.LineStrips3D.from_fields(colors=color, radii=0.02), static=True)
-    rec.send_columns(path, indexes=_indexes(t_s[ends], steps[ends]),
-                     columns=rr.LineStrips3D.columns(strips=strips))
+    rec.send_columns(path, indexes=index.at(ends), columns=rr.LineStrips3D.columns(strips=strips))
 
 
 # -- one run --------------------------------------------------------------------------------------
@@ -550,7 +617,7 @@ def log_run(rec: rr.RecordingStream, result: RunResult, *, ctl: str | None = Non
     values = _series_values(result)
     suffix = f"/{ctl}" if ctl else ""
     u_unit = "N" if plant == "rover" else "kW"
-    dense_index = _indexes(t, np.arange(n))
+    index = Timelines(t, np.arange(n))
     event_based = bool(n and (tr.events[-1] > 0 or tr.crossings[-1] > 0))
     for key, s in table.items():
         if key not in values or n == 0:
@@ -573,7 +640,7 @@ def log_run(rec: rr.RecordingStream, result: RunResult, *, ctl: str | None = Non
             # a single run keeps Rerun's defaults: the legend shows the leaf name (with its
             # unit) and each series gets its own colour, at no logging cost
             path = s.path
-        log_scalar_series(rec, path, t, v, dense_index if s.dense else None)
+        log_scalar_series(rec, path, index, v, s.dense)
 
     # crossings of e = 0: points on the bracket plot and one text line each
     cross = _crossing_steps(tr.crossings)
@@ -583,11 +650,11 @@ def log_run(rec: rr.RecordingStream, result: RunResult, *, ctl: str | None = Non
         u_tag = "n" if plant == "rover" else "kw"
         color = PALETTE[color_index % len(PALETTE)] if ctl else [214, 39, 40]
         log_points_series(rec, f"rc/bracket/crossings_{u_tag}{suffix}", ctl or "crossing",
-                          color, t[cross], cross, out[cross])
+                          color, index, cross, out[cross])
         texts = [f"{ctl + ': ' if ctl else ''}crossing {int(tr.crossings[k])} of e = 0: output "
                  f"{out[k]:.4g} {u_unit}, universe [{tr.universe_lo[k]:.4g}, "
                  f"{tr.universe_hi[k]:.4g}], Delta {tr.delta[k]:.4g}" for k in cross]
-        log_text_events(rec, f"events/crossings{suffix}", t[cross], cross, texts)
+        log_text_events(rec, f"events/crossings{suffix}", index, cross, texts)
 
     # phase starts
     starts = [(p["name"], p["start_s"], p.get("grade")) for p in result.summary["phases"]]
@@ -596,11 +663,12 @@ def log_run(rec: rr.RecordingStream, result: RunResult, *, ctl: str | None = Non
         ks = np.minimum(ks, n - 1)
         texts = [f"phase {nm} starts" + (f" (grade {g:+.3f})" if g is not None else "")
                  for nm, _, g in starts]
-        log_text_events(rec, "events/phases", t[ks], ks, texts)
+        log_text_events(rec, "events/phases", index, ks, texts)
     if result.error:
-        k = max(n - 1, 0)  # at the last step that made it into the trace
-        log_text_events(rec, f"events/stopped{suffix}", t[k:k + 1] if n else np.zeros(1),
-                        np.array([k]), [f"run stopped: {result.error}"], level="ERROR")
+        # at the last step that made it into the trace (step 0 if none did)
+        at = index if n else Timelines(np.zeros(1), np.zeros(1))
+        log_text_events(rec, f"events/stopped{suffix}", at, np.array([len(at) - 1]),
+                        [f"run stopped: {result.error}"], level="ERROR")
 
     if plant == "rover" and result.model is not None:
         _log_rover_scene(rec, result, ctl, color_index, lane_m, shared)
@@ -613,23 +681,22 @@ def _log_rover_scene(rec, result: RunResult, ctl, color_index, lane_m, shared) -
         rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
         log_terrain(rec, model)
     ks = tr.extra["pose_step"]
-    dt = float(model.opt.timestep)
-    tp = ks * dt
+    poses = Timelines(ks * float(model.opt.timestep), ks)
     base = f"world/rover/{ctl}" if ctl else "world/rover"
     tint = PALETTE[color_index % len(PALETTE)] if ctl else None
     offset = np.array([0.0, lane_m, 0.0])
     if "body_pos" in tr.extra and len(ks):
-        bp, bq = tr.extra["body_pos"], tr.extra["body_quat"]
+        bp, bq = tr.extra["body_pos"], _quat_xyzw(tr.extra["body_quat"])
         for i, (b, name, meshes) in enumerate(drawn_bodies(result)):
             if meshes is None:
                 log_body_geoms(rec, model, b, f"{base}/{name}", tint)
             else:  # compared, the chassis (the first body) takes the controller's colour
                 log_visual_meshes(rec, f"{base}/{name}", meshes, tint if i == 0 else None)
-            log_body_poses(rec, f"{base}/{name}", tp, ks, bp[:, b] + offset, bq[:, b])
+            log_body_poses(rec, f"{base}/{name}", poses, bp[:, b] + offset, bq[:, b])
     pose = tr.extra["pose"]
     path_color = PALETTE[color_index % len(PALETTE)] if ctl else [214, 39, 40]
-    log_path(rec, f"world/path/{ctl}" if ctl else "world/path", tp, ks,
-             pose[:, :3] + offset, path_color)
+    log_path(rec, f"world/path/{ctl}" if ctl else "world/path", poses, pose[:, :3] + offset,
+             path_color)
 
 
 # -- documents ------------------------------------------------------------------------------------
@@ -875,7 +942,9 @@ def write(results: Sequence[RunResult], path: Path | None, viewers: Viewers | No
 
     The file is written to a hidden temporary file beside ``path`` and renamed once Rerun
     has flushed and closed it; on any exception (Ctrl-C included) the temporary file is
-    removed, so ``path`` is either complete or untouched.  Rerun runs in strict mode here:
+    removed, so ``path`` is either complete or untouched (or, for a Ctrl-C in the
+    microseconds between removing an older file there and the rename, absent).  Rerun runs
+    in strict mode here:
     a rejected log call raises instead of leaving a silently incomplete file.  Returns
     ``path`` (None if no file was asked for).
 
@@ -918,12 +987,15 @@ def _write_file(path: Path, title, rid, bp, results, names) -> None:
         os.umask(umask)
         os.chmod(tmp, 0o666 & ~umask)
         rec = _stream(title, rid)
-        rec.set_sinks(rr.FileSink(tmp), default_blueprint=bp)
+        rec.set_sinks(rr.FileSink(tmp))
         _log_all(rec, results, names)
+        # The blueprint goes last (as the file's default, exactly as set_sinks' would): its
+        # Python-side building then overlaps Rerun's encoding of the series already sent.
+        rr.send_blueprint(bp, make_active=False, make_default=True, recording=rec)
         rec.flush()
         rec.disconnect()  # closes the file: footer and manifest written
         del rec
-        os.replace(tmp, path)
+        _replace(tmp, path)
         tmp = None
     except KeyboardInterrupt:
         raise
@@ -935,6 +1007,21 @@ def _write_file(path: Path, title, rid, bp, results, names) -> None:
                 os.unlink(tmp)
             except OSError:
                 pass
+
+
+def _replace(tmp: str, path: Path) -> None:
+    """Move the finished file to ``path``, removing an older recording there first.
+
+    ``os.replace`` over an existing file costs ~4 ms more on ext4 than the unlink and the
+    rename apart (the replaced-by-rename heuristic writes the new file's data back at once);
+    between the two there is no file at ``path``, which the contract allows (never a
+    corrupt one).
+    """
+    try:
+        os.unlink(path)
+    except FileNotFoundError:
+        pass
+    os.replace(tmp, path)
 
 
 def _send_live(viewers: Viewers, title, rid, bp, results, names) -> None:
