@@ -980,12 +980,10 @@ def _write_file(path: Path, title, rid, bp, results, names) -> None:
     tmp = None
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-        os.close(fd)
-        # mkstemp makes the file private (0600); a recording gets the usual umask mode
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
+        # A fresh name, created by Rerun's file sink itself (with the usual umask mode): a
+        # file made first (mkstemp) and truncated by the sink gets its blocks allocated at
+        # close on ext4 (auto_da_alloc), which made unlinking it later 5 ms instead of 0.8.
+        tmp = str(path.parent / f".{path.name}.{uuid.uuid4().hex[:16]}.tmp")
         rec = _stream(title, rid)
         rec.set_sinks(rr.FileSink(tmp))
         _log_all(rec, results, names)
@@ -1013,7 +1011,7 @@ def _replace(tmp: str, path: Path) -> None:
     """Move the finished file to ``path``, removing an older recording there first.
 
     ``os.replace`` over an existing file costs ~4 ms more on ext4 than the unlink and the
-    rename apart (the replaced-by-rename heuristic writes the new file's data back at once);
+    rename apart (its replace-by-rename heuristic starts writing the new file back at once);
     between the two there is no file at ``path``, which the contract allows (never a
     corrupt one).
     """
