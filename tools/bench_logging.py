@@ -6,14 +6,16 @@
 ``runner.run(scn, bodies=True)`` (the extra pose sampling the 3-D view needs) followed by
 ``recording.write`` to a ``.rrd`` file, flushed, closed and renamed (what ``rcsmflc run``
 does).  Both include building the MuJoCo model.  The two are interleaved, after one
-untimed warm-up of each (imports, Rerun's thread pools, first-touch allocations), and the
-medians are reported: the machine's other load hits both alike.  The cold first write of
-the process (Rerun starting its threads) is reported separately as ``cold_write_s``.
+untimed warm-up of each (imports, Rerun's thread pools, first-touch allocations); each
+round's quotient with / without is taken and ``ratio`` is their median, so a drift of the
+machine's speed between rounds (seen here: 1.5x within a minute) cancels within a round
+(``ratio_of_medians`` is the plain quotient, for comparison).  The cold first write of the
+process (Rerun starting its threads) is reported separately as ``cold_write_s``.
 
 Wall times of a half-second run vary by +-15 % on a shared 2-core machine, more than the
 recording costs, so two steadier figures come with the ratio: ``write_fraction``, the
-median time of the write alone over the median run without it, and ``cpu_ratio``, the
-same ratio in process CPU time (all threads, Rerun's encoder included; other processes'
+time of the write alone over the round's run without it, and ``cpu_ratio``, the ratio in
+process CPU time (all threads, Rerun's encoder included; other processes'
 load does not count).  Importing rerun (about 0.35 s, once per process) is in neither.
 
 With ``--json`` stdout holds one object ``{"run_s_without", "run_s_with", "ratio", ...}``.
@@ -85,12 +87,13 @@ def main(argv: list[str] | None = None) -> int:
         "repeats": args.repeats,
         "run_s_without": statistics.median(t_without),
         "run_s_with": statistics.median(t_with),
-        "ratio": statistics.median(t_with) / statistics.median(t_without),
+        "ratio": statistics.median(w / wo for w, wo in zip(t_with, t_without)),
+        "ratio_of_medians": statistics.median(t_with) / statistics.median(t_without),
         "write_s": statistics.median(t_write),
-        "write_fraction": statistics.median(t_write) / statistics.median(t_without),
+        "write_fraction": statistics.median(w / wo for w, wo in zip(t_write, t_without)),
         "cpu_s_without": statistics.median(c_without),
         "cpu_s_with": statistics.median(c_with),
-        "cpu_ratio": statistics.median(c_with) / statistics.median(c_without),
+        "cpu_ratio": statistics.median(w / wo for w, wo in zip(c_with, c_without)),
         "cold_write_s": cold_write,
         "rrd_bytes": size,
         "all_s_without": t_without,
@@ -103,7 +106,7 @@ def main(argv: list[str] | None = None) -> int:
               f"{out['run_s_with']:.3f} s (ratio {out['ratio']:.3f}); writing the file "
               f"{out['write_s'] * 1e3:.1f} ms = {100 * out['write_fraction']:.1f} % of the run "
               f"(first write of the process {cold_write * 1e3:.1f} ms, {size / 1e6:.1f} MB); CPU "
-              f"ratio {out['cpu_ratio']:.3f}; medians of {args.repeats}, interleaved")
+              f"ratio {out['cpu_ratio']:.3f}; medians of {args.repeats} interleaved rounds")
     return 0
 
 
