@@ -985,11 +985,13 @@ def _write_file(path: Path, title, rid, bp, results, names) -> None:
         # close on ext4 (auto_da_alloc), which made unlinking it later 5 ms instead of 0.8.
         tmp = str(path.parent / f".{path.name}.{uuid.uuid4().hex[:16]}.tmp")
         rec = _stream(title, rid)
-        rec.set_sinks(rr.FileSink(tmp))
+        # The blueprint is the file's first store, so a viewer has the default layout
+        # before any data: a default does not replace a blueprint already active (Rerun's
+        # docs), and a viewer that made its own while loading would keep that.  Sent after
+        # the data, its building would overlap Rerun's encoding, 4-5 ms (measured): not
+        # worth a layout that may not open.
+        rec.set_sinks(rr.FileSink(tmp), default_blueprint=bp)
         _log_all(rec, results, names)
-        # The blueprint goes last (as the file's default, exactly as set_sinks' would): its
-        # Python-side building then overlaps Rerun's encoding of the series already sent.
-        rr.send_blueprint(bp, make_active=False, make_default=True, recording=rec)
         rec.flush()
         rec.disconnect()  # closes the file: footer and manifest written
         del rec
