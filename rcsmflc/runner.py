@@ -143,14 +143,6 @@ def stop_message(exc: BaseException) -> str:
     return "interrupted (Ctrl-C)" if isinstance(exc, KeyboardInterrupt) else str(exc)
 
 
-def truncate(*lists: list) -> int:
-    """Cut per-step lists to their common length (a Ctrl-C can land between two appends)."""
-    n = min(len(v) for v in lists)
-    for v in lists:
-        del v[n:]
-    return n
-
-
 def _run_welding(scn: Scenario, progress=None, partial: bool = False) -> RunResult:
     w = scn.welding
     ref, phases, dt = welding_reference(scn)
