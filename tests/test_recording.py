@@ -212,6 +212,36 @@ def test_every_series_equals_the_run_at_every_step(rover_run):
     assert len(series(ents["rc/state/mode"])[0]) < n / 10
 
 
+def test_hand_built_columns_are_what_rerun_own_builders_send():
+    """The scalar, translation and quaternion columns the recording builds straight from
+    arrays (and the index columns of :class:`recording.Timelines`) are the arrow arrays,
+    descriptors and timelines that ``rr.Scalars.columns``, ``rr.Transform3D.columns`` and
+    ``rr.TimeColumn`` produce for the same data."""
+    import rerun as rr
+
+    rng = np.random.default_rng(0)
+    values, pos, quat = rng.normal(size=7), rng.normal(size=(7, 3)), rng.normal(size=(7, 4))
+    ours = [recording._scalar_column(values),
+            recording._vector_column(recording._TRANSLATION, pos),
+            recording._vector_column(recording._QUATERNION, quat)]
+    theirs = [*rr.Scalars.columns(scalars=values),
+              *rr.Transform3D.columns(translation=pos, quaternion=quat)]
+    for a, b in zip(ours, theirs, strict=True):
+        assert a.component_descriptor() == b.component_descriptor()
+        assert a.as_arrow_array().equals(b.as_arrow_array())
+    t_s, steps = np.arange(7) * 0.002, np.arange(7)
+    idx = np.array([0, 3, 6])
+    for ours_i, theirs_i in ((recording.Timelines(t_s, steps).all,
+                              [rr.TimeColumn(recording.TIME, duration=t_s),
+                               rr.TimeColumn(recording.STEP, sequence=steps)]),
+                             (recording.Timelines(t_s, steps).at(idx),
+                              [rr.TimeColumn(recording.TIME, duration=t_s[idx]),
+                               rr.TimeColumn(recording.STEP, sequence=steps[idx])])):
+        for a, b in zip(ours_i, theirs_i, strict=True):
+            assert a.timeline_name() == b.timeline_name()
+            assert a.as_arrow_array().equals(b.as_arrow_array())
+
+
 def test_crossings_are_marked_as_points_and_text_events(rover_run):
     """Every crossing of e = 0 is one point on the bracket plot (at the adaptive output)
     and one text event, at the step where the crossing count goes up."""

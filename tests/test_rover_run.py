@@ -130,3 +130,18 @@ def test_physics_divergence_exits_1_naming_step_time_and_cause(capsys):
     assert main(["run", "rover-uphill", "--set", "rover.timestep_s=0.2", "--json"]) == 1
     err = capsys.readouterr().err
     assert "step" in err and "t =" in err and any(c in err for c in ("flipped", "NaN", "forward speed is"))
+
+
+def test_pose_samples_keep_every_sample_when_the_buffer_outgrows_its_first_size():
+    """The run's pose-sample buffer doubles when full (a run longer than it was sized
+    for) and hands back every sample in order; a Ctrl-C cut (``n`` lowered) keeps the
+    first ``n``."""
+    from rcsmflc.rover_run import _Samples
+
+    samples = _Samples((2, 3), 1)
+    want = np.arange(10 * 6, dtype=float).reshape(10, 2, 3)
+    for row in want:
+        samples.add(row)
+    np.testing.assert_array_equal(samples.array(), want)
+    samples.n = 4
+    np.testing.assert_array_equal(samples.array(), want[:4])
