@@ -95,7 +95,6 @@ import tempfile
 import uuid
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
 from pathlib import Path
 from urllib.parse import urlparse
 
@@ -105,7 +104,7 @@ import rerun as rr
 import rerun.blueprint as rrb
 
 from .config import ConfigError
-from .runner import RunResult, Samples, parameters_document
+from .runner import RunResult, parameters_document
 
 APP_ID = "rcsmflc"
 TIME = "sim_time"
@@ -207,31 +206,18 @@ def change_points(values: np.ndarray) -> np.ndarray:
     neighbours: the polyline through the kept rows is the per-step polyline, and a
     latest-at query at any step gives that step's value, so nothing is lost.
     """
-    return kept_samples(values, 0, len(values), final=True)
-
-
-def kept_samples(values: np.ndarray, lo: int, hi: int, final: bool) -> np.ndarray:
-    """:func:`change_points` of the samples ``lo .. hi-1`` of a series known up to
-    ``len(values)``: the same decision for each sample whether the series comes whole or
-    in blocks.  A sample's fate depends on its right neighbour, so a block's last sample
-    waits for the next block unless ``final`` (the series' last sample is always kept)."""
     n = len(values)
-    a, b = max(lo - 1, 0), min(hi + 1, n)
-    w = values[a:b]
-    if len(w) == 0:
+    if n == 0:
         return np.zeros(0, dtype=np.int64)
-    changed = w[1:] != w[:-1]
-    if w.dtype.kind == "f":
-        changed &= ~(np.isnan(w[1:]) & np.isnan(w[:-1]))
-    keep = np.zeros(len(w), dtype=bool)
+    a, b = values[1:], values[:-1]
+    changed = a != b
+    if values.dtype.kind == "f":
+        changed &= ~(np.isnan(a) & np.isnan(b))
+    keep = np.zeros(n, dtype=bool)
+    keep[0] = keep[-1] = True
     keep[1:] |= changed   # first sample of a new value
     keep[:-1] |= changed  # last sample of the old one: the jump is drawn as a step
-    if a == 0:
-        keep[0] = True
-    if final and b == n:
-        keep[-1] = True
-    sel = np.flatnonzero(keep) + a
-    return sel[(sel >= lo) & (sel < hi)]
+    return np.flatnonzero(keep)
 
 
 class _Arrow:
@@ -251,52 +237,28 @@ class _Arrow:
 
 
 class Timelines:
-    """The ``sim_time`` and ``step`` index columns of a run's samples, as they arrive.
+    """The ``sim_time`` and ``step`` index columns of a run's samples, converted once.
 
-    All the series of a run share them: :meth:`range` converts a span of samples once for
-    every series sent over it, :meth:`at` picks the samples a change-point series keeps.
-    Rerun's ``rr.TimeColumn`` would convert its input again for every series: a fifth of
-    the write, measured, for the same columns.
+    All the series of a run share them, and :meth:`at` picks the samples a change-point
+    series keeps.  Rerun's ``rr.TimeColumn`` would convert its input again for every
+    series: a fifth of the write, measured, for the same columns.
     """
 
-    def __init__(self, t_s=(), steps=()) -> None:
-        self._t = Samples((), max(len(t_s), 1))
-        self._k = Samples((), max(len(t_s), 1), dtype=np.int64)
-        self._cache: dict[tuple[int, int], list[_Arrow]] = {}
-        if len(t_s):
-            self.extend(t_s, steps)
-
-    def extend(self, t_s, steps) -> None:
-        """Samples at times ``t_s`` (s) with step numbers ``steps``, after the ones so far."""
-        self._t.extend(np.asarray(t_s, dtype=np.float64))
-        self._k.extend(np.asarray(steps, dtype=np.int64))
-        self._cache.clear()
+    def __init__(self, t_s: np.ndarray, steps: np.ndarray) -> None:
+        # the conversion rr.TimeColumn(duration=seconds) does, once
+        self._ns = (np.asarray(t_s, dtype=np.float64) * 1e9).astype("timedelta64[ns]")
+        self._steps = np.asarray(steps, dtype=np.int64)
+        self.all = self._columns(self._ns, self._steps)
 
     def __len__(self) -> int:
-        return self._t.n
-
-    @property
-    def t_s(self) -> np.ndarray:
-        return self._t.array()
-
-    @property
-    def all(self) -> list[_Arrow]:
-        return self.range(0, len(self))
-
-    def range(self, lo: int, hi: int) -> list[_Arrow]:
-        """The index columns of the samples ``lo .. hi-1``."""
-        if (lo, hi) not in self._cache:
-            self._cache[lo, hi] = self._columns(self._t.array()[lo:hi], self._k.array()[lo:hi])
-        return self._cache[lo, hi]
+        return len(self._steps)
 
     def at(self, idx: np.ndarray) -> list[_Arrow]:
         """The index columns of the samples ``idx`` (positions into this run's samples)."""
-        return self._columns(self._t.array()[idx], self._k.array()[idx])
+        return self._columns(self._ns[idx], self._steps[idx])
 
     @staticmethod
-    def _columns(t_s: np.ndarray, steps: np.ndarray) -> list[_Arrow]:
-        # the conversion rr.TimeColumn(duration=seconds) does
-        ns = (t_s * 1e9).astype("timedelta64[ns]")
+    def _columns(ns: np.ndarray, steps: np.ndarray) -> list[_Arrow]:
         return [_Arrow(pa.array(ns, pa.duration("ns")), TIME),
                 _Arrow(pa.array(steps, pa.int64()), STEP)]
 
@@ -332,6 +294,33 @@ def log_series_style(rec: rr.RecordingStream, path: str, name: str, color,
                      width: float = 1.5) -> None:
     """The legend name and colour of one series (static)."""
     rec.log(path, rr.SeriesLines(names=name, colors=color, widths=width), static=True)
+
+
+def log_scalar_series(rec: rr.RecordingStream, path: str, index: Timelines,
+                      values: np.ndarray, dense: bool = False) -> int:
+    """One series as one column batch: every sample (``dense``), or its change points only.
+
+    ``index`` holds the run's timelines of every sample.  Returns the number of rows sent.
+    """
+    values = np.asarray(values, dtype=np.float64)
+    if dense:
+        indexes = index.all
+    else:
+        idx = change_points(values)
+        if len(idx) < len(values):
+            indexes, values = index.at(idx), values[idx]
+        else:  # changes every sample (forces, torque): nothing to drop
+            indexes = index.all
+    rec.send_columns(path, indexes=indexes, columns=[_scalar_column(values)])
+    return len(values)
+
+
+def log_points_series(rec: rr.RecordingStream, path: str, name: str, color, index: Timelines,
+                      idx: np.ndarray, values: np.ndarray) -> None:
+    """Marks at the samples ``idx`` (a scalar series drawn as points, e.g. the crossings)."""
+    rec.log(path, rr.SeriesPoints(names=name, colors=color, markers="circle", marker_sizes=4.0),
+            static=True)
+    rec.send_columns(path, indexes=index.at(idx), columns=[_scalar_column(values)])
 
 
 def log_text_events(rec: rr.RecordingStream, path: str, index: Timelines, idx: np.ndarray,
@@ -554,12 +543,11 @@ def drawn_bodies(result: RunResult) -> list[tuple[int, str, Sequence | None]]:
     return [(b, name, None) for b, name in robot_bodies(result.model)]
 
 
-def log_body_poses(rec: rr.RecordingStream, path: str, indexes: list, pos: np.ndarray,
+def log_body_poses(rec: rr.RecordingStream, path: str, index: Timelines, pos: np.ndarray,
                    quat_xyzw: np.ndarray) -> None:
-    """One body's world pose at the pose samples of ``indexes`` (their timelines), as one
-    Transform3D column batch (what ``rr.Transform3D.columns(translation=, quaternion=)``
-    sends)."""
-    rec.send_columns(path, indexes=indexes,
+    """One body's world pose at the pose samples ``index``, as one Transform3D column batch
+    (what ``rr.Transform3D.columns(translation=, quaternion=)`` sends)."""
+    rec.send_columns(path, indexes=index.all,
                      columns=[_vector_column(_TRANSLATION, pos),
                               _vector_column(_QUATERNION, quat_xyzw)])
 
@@ -569,272 +557,49 @@ def log_body_poses(rec: rr.RecordingStream, path: str, indexes: list, pos: np.nd
 PATH_SAMPLES_PER_SEGMENT = 4
 
 
-def path_strips(xyz: np.ndarray, after: int, final: bool) -> tuple[np.ndarray, np.ndarray]:
-    """The path's strips that end after pose sample ``after`` (0: none sent yet), given the
-    samples ``xyz`` so far: ``(ends, strips [S, m + 1, 3])``.
+def log_path(rec: rr.RecordingStream, path: str, index: Timelines, xyz: np.ndarray,
+             color) -> None:
+    """The path travelled, as short strips through consecutive pose samples.
 
-    Strip i runs through samples ``ends[i] - m .. ends[i]`` (m =
-    :data:`PATH_SAMPLES_PER_SEGMENT`), ends every m samples and, once ``final``, at the last
-    sample.  The first and a short last strip repeat an end point instead (a zero-length
-    piece draws nothing) so that all strips have m + 1 points and go to Rerun as one array.
+    The blueprint shows this entity over all time up to the cursor, so the path grows as
+    the time cursor moves; one strip per row keeps it O(samples), not O(samples^2).
     """
-    n, m = len(xyz), PATH_SAMPLES_PER_SEGMENT
+    n = len(xyz)
     if n < 2:
-        return np.zeros(0, dtype=np.int64), np.zeros((0, m + 1, 3))
-    ends = np.arange((after // m + 1) * m, n, m)
-    if final and (ends[-1] if len(ends) else after) != n - 1:
+        return
+    m = PATH_SAMPLES_PER_SEGMENT
+    ends = np.arange(m, n, m)
+    if len(ends) == 0 or ends[-1] != n - 1:
         ends = np.append(ends, n - 1)
+    # strip i runs through samples ends[i] - m .. ends[i]; the first and a short last strip
+    # repeat an end point instead (a zero-length piece draws nothing) so that all strips
+    # have m + 1 points and go to Rerun as one array
     take = np.clip(ends[:, None] - np.arange(m, -1, -1)[None, :], 0, None)
-    take = np.maximum(take, np.concatenate([[after], ends[:-1]])[:, None])
-    return ends, xyz[take]
+    take = np.maximum(take, np.concatenate([[0], ends[:-1]])[:, None])
+    strips = xyz[take]
+    rec.log(path, rr.LineStrips3D.from_fields(colors=color, radii=0.02), static=True)
+    rec.send_columns(path, indexes=index.at(ends), columns=rr.LineStrips3D.columns(strips=strips))
 
 
 # -- one run --------------------------------------------------------------------------------------
-@dataclass(frozen=True)
-class RunSetup:
-    """What the recording of a run needs before its first sample."""
-
-    plant: str
-    #: the rover's nominal mass (the implied grade F_RC / (m g)), kg
-    mass_kg: float | None = None
-    gravity_mps2: float = 9.81
-    #: the compiled ``mujoco.MjModel`` of a rover run (terrain, geoms, timestep)
-    model: Any = None
-    #: :func:`drawn_bodies`, and whether their poses are sampled
-    drawn: tuple = ()
-    bodies: bool = False
-
-    @classmethod
-    def of(cls, result: RunResult) -> RunSetup:
-        model = result.model
-        poses = result.trace.extra.get("pose_step", ())
-        return cls(result.summary["plant"], result.summary.get("mass_kg"),
-                   9.81 if model is None else float(-model.opt.gravity[2]), model,
-                   tuple(drawn_bodies(result)) if model is not None else (),
-                   "body_pos" in result.trace.extra and len(poses) > 0)
-
-
-#: the per-step columns of a trace's extra that are plotted (a rover's)
-_EXTRA_SERIES = ("f_ff_n", "f_pd_n", "f_rc_n", "torque_nm", "saturated", "grade")
-
-
-def run_columns(result: RunResult) -> dict[str, np.ndarray]:
-    """A run's per-step columns under the trace's names (the extra ones included)."""
+def _series_values(result: RunResult) -> dict[str, np.ndarray]:
     tr = result.trace
-    cols = {k: getattr(tr, k) for k in ("t_s", "y", "y_true", "y_d", "u", "universe_lo",
-                                        "universe_hi", "delta", "mode", "events", "crossings")}
-    cols.update({k: tr.extra[k] for k in _EXTRA_SERIES if k in tr.extra})
-    return cols
-
-
-def run_poses(result: RunResult) -> dict[str, np.ndarray] | None:
-    """A rover run's pose samples (``pose_step``, ``pose``, ``body_pos``, ``body_quat``)."""
-    ex = result.trace.extra
-    if "pose_step" not in ex:
-        return None
-    return {k: ex[k] for k in ("pose_step", "pose", "body_pos", "body_quat") if k in ex}
-
-
-def series_values(cols: dict[str, np.ndarray], setup: RunSetup) -> dict[str, np.ndarray]:
-    """Trace key -> the plotted values (``e`` and ``grade_implied`` derived here)."""
-    vals = {k: cols[k] for k in ("y", "y_true", "y_d", "u", "universe_lo", "universe_hi",
-                                 "delta", "mode", "events", "crossings")}
-    vals["e"] = cols["y_true"] - cols["y_d"]
-    for key in _EXTRA_SERIES:
-        if key in cols:
-            vals[key] = cols[key]
-    if "f_rc_n" in cols:
-        vals["grade_implied"] = cols["f_rc_n"] / (setup.mass_kg * setup.gravity_mps2)
+    vals = {"y": tr.y, "y_true": tr.y_true, "y_d": tr.y_d, "e": tr.y_true - tr.y_d, "u": tr.u,
+            "universe_lo": tr.universe_lo, "universe_hi": tr.universe_hi, "delta": tr.delta,
+            "mode": tr.mode, "events": tr.events, "crossings": tr.crossings}
+    for key in ("f_ff_n", "f_pd_n", "f_rc_n", "torque_nm", "saturated", "grade"):
+        if key in tr.extra:
+            vals[key] = tr.extra[key]
+    if "f_rc_n" in tr.extra:
+        g = 9.81 if result.model is None else float(-result.model.opt.gravity[2])
+        vals["grade_implied"] = tr.extra["f_rc_n"] / (result.summary["mass_kg"] * g)
     return vals
 
 
-class RunLog:
-    """One run's entities in a recording, logged as its samples arrive.
-
-    :meth:`add` takes the next block of per-step columns (:func:`run_columns`' names) and
-    pose samples, :meth:`finish` the run's end; a whole run is one ``add(..., final=True)``.
-    Each series is sent once per block (one column batch); a change-point series holds
-    back a block's last sample until the next block shows whether it is next to a change
-    (:func:`kept_samples`), so the rows sent are the same however the run is cut.  A series
-    is sent from its first sample once it has a value (all NaN so far: nothing yet) and,
-    compared, an ``rc/`` series once the law has had an event: what is left at the end was
-    NaN or flat throughout, and is left out.
-    """
-
-    def __init__(self, rec: rr.RecordingStream, setup: RunSetup, *, ctl: str | None = None,
-                 color_index: int = 0, lane_m: float = 0.0, shared: bool = True) -> None:
-        self.rec, self.setup, self.ctl, self.shared = rec, setup, ctl, shared
-        self.color = PALETTE[color_index % len(PALETTE)]
-        self.table = _plant_series(setup.plant)
-        self.suffix = f"/{ctl}" if ctl else ""
-        self.index = Timelines()
-        self.values: dict[str, Samples] = {}
-        self.sent: dict[str, int] = {}       # series -> samples decided and sent so far
-        self.has_value: set[str] = set()     # series with a sample that is not NaN
-        self.event_based = False
-        self.final = False
-        self._styled: set[str] = set()
-        self.offset = np.array([0.0, lane_m, 0.0])
-        self.poses = Timelines()
-        self.xyz = Samples((3,), 1)
-        self.path_end = 0
-        if setup.plant == "rover" and setup.model is not None:
-            self._log_scene()
-
-    # -- static ---------------------------------------------------------------------------------
-    def _style(self, path: str, archetype) -> None:
-        if path not in self._styled:
-            self._styled.add(path)
-            self.rec.log(path, archetype, static=True)
-
-    def _series_path(self, s: Series) -> str | None:
-        """Where series ``s`` goes (its legend logged first); None to leave it out."""
-        if s.shared and self.ctl:
-            if not self.shared:
-                return None
-            self._style(s.path, rr.SeriesLines(names=s.name, colors=[40, 40, 40], widths=1.5))
-            return s.path
-        if self.ctl:
-            # one colour per controller across all plots; the legend says which
-            path = s.path + self.suffix
-            self._style(path, rr.SeriesLines(names=f"{self.ctl}: {s.name}", colors=self.color,
-                                             widths=1.5))
-            return path
-        # a single run keeps Rerun's defaults: the legend shows the leaf name (with its
-        # unit) and each series gets its own colour, at no logging cost
-        return s.path
-
-    def _log_scene(self) -> None:
-        rec, model = self.rec, self.setup.model
-        if self.shared:
-            rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
-            log_terrain(rec, model)
-        self.base = f"world/rover/{self.ctl}" if self.ctl else "world/rover"
-        tint = self.color if self.ctl else None
-        if self.setup.bodies:
-            for i, (b, name, meshes) in enumerate(self.setup.drawn):
-                if meshes is None:
-                    log_body_geoms(rec, model, b, f"{self.base}/{name}", tint)
-                else:  # compared, the chassis (the first body) takes the controller's colour
-                    log_visual_meshes(rec, f"{self.base}/{name}", meshes, tint if i == 0 else None)
-
-    # -- samples --------------------------------------------------------------------------------
-    def add(self, cols: dict[str, np.ndarray], poses: dict[str, np.ndarray] | None = None,
-            final: bool = False) -> None:
-        """The next samples: per-step ``cols`` and the pose samples among them; ``final``:
-        the run has no more."""
-        n0 = len(self.index)
-        n1 = n0 + len(cols["t_s"])
-        short = [k for k, v in cols.items() if len(v) != n1 - n0]
-        if short:
-            raise ValueError(f"the columns {short} do not have one value per sample time")
-        self.index.extend(cols["t_s"], np.arange(n0, n1))
-        for key, v in series_values(cols, self.setup).items():
-            v = np.asarray(v, dtype=np.float64)
-            self.values.setdefault(key, Samples((), len(v))).extend(v)
-            if key not in self.has_value and not np.all(np.isnan(v)):
-                self.has_value.add(key)
-        if n1 > n0 and (cols["events"][-1] > 0 or cols["crossings"][-1] > 0):
-            self.event_based = True
-        self._send_series(final)
-        self._send_crossings(n0, n1)
-        if poses is not None and self.setup.model is not None:
-            self._send_poses(poses, final)
-        self.final = final
-
-    def _send_series(self, final: bool) -> None:
-        n = len(self.index)
-        for key, s in self.table.items():
-            if key not in self.has_value:
-                continue  # the controller has no such state (so far)
-            if self.ctl and s.path.startswith("rc/") and not self.event_based:
-                continue  # compared, a law without events would only add flat lines at 0
-            lo, hi = self.sent.get(key, 0), (n if final or s.dense else n - 1)
-            if hi <= lo:
-                continue
-            path = self._series_path(s)
-            if path is None:
-                continue
-            v = self.values[key].array()
-            keep = None if s.dense else kept_samples(v, lo, hi, final)
-            if keep is None or len(keep) == hi - lo:  # every sample (forces change each step)
-                indexes, v = self.index.range(lo, hi), v[lo:hi]
-            else:
-                indexes, v = self.index.at(keep), v[keep]
-            self.rec.send_columns(path, indexes=indexes, columns=[_scalar_column(v)])
-            self.sent[key] = hi
-
-    def _send_crossings(self, n0: int, n1: int) -> None:
-        """Crossings of e = 0 among samples n0 .. n1-1: points on the bracket plot and one
-        text line each."""
-        c = self.values["crossings"].array()
-        cross = n0 + np.flatnonzero(np.diff(c[n0:n1], prepend=c[n0 - 1] if n0 else 0) > 0)
-        if len(cross) == 0:
-            return
-        rover = self.setup.plant == "rover"
-        out = self.values["f_rc_n" if rover else "u"].array()
-        lo, hi = self.values["universe_lo"].array(), self.values["universe_hi"].array()
-        delta = self.values["delta"].array()
-        u_tag, u_unit = ("n", "N") if rover else ("kw", "kW")
-        path = f"rc/bracket/crossings_{u_tag}{self.suffix}"
-        self._style(path, rr.SeriesPoints(names=self.ctl or "crossing",
-                                          colors=self.color if self.ctl else [214, 39, 40],
-                                          markers="circle", marker_sizes=4.0))
-        self.rec.send_columns(path, indexes=self.index.at(cross),
-                              columns=[_scalar_column(out[cross])])
-        who = f"{self.ctl}: " if self.ctl else ""
-        texts = [f"{who}crossing {int(c[k])} of e = 0: output {out[k]:.4g} {u_unit}, universe "
-                 f"[{lo[k]:.4g}, {hi[k]:.4g}], Delta {delta[k]:.4g}" for k in cross]
-        log_text_events(self.rec, f"events/crossings{self.suffix}", self.index, cross, texts)
-
-    def _send_poses(self, poses: dict[str, np.ndarray], final: bool) -> None:
-        ks = np.asarray(poses["pose_step"], dtype=np.int64)
-        p0 = len(self.poses)
-        self.poses.extend(ks * float(self.setup.model.opt.timestep), ks)
-        if len(ks) and self.setup.bodies:
-            span = self.poses.range(p0, len(self.poses))
-            bp, bq = poses["body_pos"], _quat_xyzw(poses["body_quat"])
-            for b, name, _ in self.setup.drawn:
-                log_body_poses(self.rec, f"{self.base}/{name}", span, bp[:, b] + self.offset,
-                               bq[:, b])
-        self.xyz.extend(np.asarray(poses["pose"], dtype=float)[:, :3] + self.offset)
-        self._send_path(final)
-
-    def _send_path(self, final: bool) -> None:
-        """The path travelled, as short strips through consecutive pose samples.
-
-        The blueprint shows this entity over all time up to the cursor, so the path grows
-        as the time cursor moves; one strip per row keeps it O(samples), not O(samples^2).
-        """
-        ends, strips = path_strips(self.xyz.array(), self.path_end, final)
-        if len(ends) == 0:
-            return
-        path = f"world/path{self.suffix}"
-        self._style(path, rr.LineStrips3D.from_fields(
-            colors=self.color if self.ctl else [214, 39, 40], radii=0.02))
-        self.rec.send_columns(path, indexes=self.poses.at(ends),
-                              columns=rr.LineStrips3D.columns(strips=strips))
-        self.path_end = int(ends[-1])
-
-    def finish(self, summary: dict, error: str | None = None) -> None:
-        """The run's end: the samples held back, the phase starts, why it stopped."""
-        if not self.final:
-            self._send_series(True)
-            self._send_path(True)
-            self.final = True
-        n, t = len(self.index), self.index.t_s
-        starts = [(p["name"], p["start_s"], p.get("grade")) for p in summary["phases"]]
-        if starts and n and (self.shared or not self.ctl):
-            ks = np.array([int(np.searchsorted(t, s0 - 1e-12)) for _, s0, _ in starts])
-            ks = np.minimum(ks, n - 1)
-            texts = [f"phase {nm} starts" + (f" (grade {g:+.3f})" if g is not None else "")
-                     for nm, _, g in starts]
-            log_text_events(self.rec, "events/phases", self.index, ks, texts)
-        if error:
-            # at the last step that made it into the trace (step 0 if none did)
-            at = self.index if n else Timelines(np.zeros(1), np.zeros(1))
-            log_text_events(self.rec, f"events/stopped{self.suffix}", at,
-                            np.array([len(at) - 1]), [f"run stopped: {error}"], level="ERROR")
+def _crossing_steps(crossings: np.ndarray) -> np.ndarray:
+    if len(crossings) == 0:
+        return np.zeros(0, dtype=np.int64)
+    return np.flatnonzero(np.diff(crossings, prepend=0) > 0)
 
 
 def log_run(rec: rr.RecordingStream, result: RunResult, *, ctl: str | None = None,
@@ -844,10 +609,94 @@ def log_run(rec: rr.RecordingStream, result: RunResult, *, ctl: str | None = Non
     ``shared`` logs the controller-independent series (set-point, grade truth, terrain);
     a comparison logs them with its first run only.
     """
-    log = RunLog(rec, RunSetup.of(result), ctl=ctl, color_index=color_index, lane_m=lane_m,
-                 shared=shared)
-    log.add(run_columns(result), run_poses(result), final=True)
-    log.finish(result.summary, result.error)
+    tr = result.trace
+    plant = result.summary["plant"]
+    n = len(tr.t_s)
+    t = tr.t_s
+    table = _plant_series(plant)
+    values = _series_values(result)
+    suffix = f"/{ctl}" if ctl else ""
+    u_unit = "N" if plant == "rover" else "kW"
+    index = Timelines(t, np.arange(n))
+    event_based = bool(n and (tr.events[-1] > 0 or tr.crossings[-1] > 0))
+    for key, s in table.items():
+        if key not in values or n == 0:
+            continue
+        v = np.asarray(values[key], dtype=np.float64)
+        if np.all(np.isnan(v)):
+            continue  # the controller has no such state
+        if ctl and s.path.startswith("rc/") and not event_based:
+            continue  # compared, a law without events would only add flat lines at 0
+        if s.shared and ctl:
+            if not shared:
+                continue
+            path = s.path
+            log_series_style(rec, path, s.name, [40, 40, 40])
+        elif ctl:
+            # one colour per controller across all plots; the legend says which
+            path = s.path + suffix
+            log_series_style(rec, path, f"{ctl}: {s.name}", PALETTE[color_index % len(PALETTE)])
+        else:
+            # a single run keeps Rerun's defaults: the legend shows the leaf name (with its
+            # unit) and each series gets its own colour, at no logging cost
+            path = s.path
+        log_scalar_series(rec, path, index, v, s.dense)
+
+    # crossings of e = 0: points on the bracket plot and one text line each
+    cross = _crossing_steps(tr.crossings)
+    if len(cross):
+        out_key = "f_rc_n" if plant == "rover" else "u"
+        out = values[out_key]
+        u_tag = "n" if plant == "rover" else "kw"
+        color = PALETTE[color_index % len(PALETTE)] if ctl else [214, 39, 40]
+        log_points_series(rec, f"rc/bracket/crossings_{u_tag}{suffix}", ctl or "crossing",
+                          color, index, cross, out[cross])
+        texts = [f"{ctl + ': ' if ctl else ''}crossing {int(tr.crossings[k])} of e = 0: output "
+                 f"{out[k]:.4g} {u_unit}, universe [{tr.universe_lo[k]:.4g}, "
+                 f"{tr.universe_hi[k]:.4g}], Delta {tr.delta[k]:.4g}" for k in cross]
+        log_text_events(rec, f"events/crossings{suffix}", index, cross, texts)
+
+    # phase starts
+    starts = [(p["name"], p["start_s"], p.get("grade")) for p in result.summary["phases"]]
+    if starts and n and (shared or not ctl):
+        ks = np.array([int(np.searchsorted(t, s0 - 1e-12)) for _, s0, _ in starts])
+        ks = np.minimum(ks, n - 1)
+        texts = [f"phase {nm} starts" + (f" (grade {g:+.3f})" if g is not None else "")
+                 for nm, _, g in starts]
+        log_text_events(rec, "events/phases", index, ks, texts)
+    if result.error:
+        # at the last step that made it into the trace (step 0 if none did)
+        at = index if n else Timelines(np.zeros(1), np.zeros(1))
+        log_text_events(rec, f"events/stopped{suffix}", at, np.array([len(at) - 1]),
+                        [f"run stopped: {result.error}"], level="ERROR")
+
+    if plant == "rover" and result.model is not None:
+        _log_rover_scene(rec, result, ctl, color_index, lane_m, shared)
+
+
+def _log_rover_scene(rec, result: RunResult, ctl, color_index, lane_m, shared) -> None:
+    model = result.model
+    tr = result.trace
+    if shared:
+        rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+        log_terrain(rec, model)
+    ks = tr.extra["pose_step"]
+    poses = Timelines(ks * float(model.opt.timestep), ks)
+    base = f"world/rover/{ctl}" if ctl else "world/rover"
+    tint = PALETTE[color_index % len(PALETTE)] if ctl else None
+    offset = np.array([0.0, lane_m, 0.0])
+    if "body_pos" in tr.extra and len(ks):
+        bp, bq = tr.extra["body_pos"], _quat_xyzw(tr.extra["body_quat"])
+        for i, (b, name, meshes) in enumerate(drawn_bodies(result)):
+            if meshes is None:
+                log_body_geoms(rec, model, b, f"{base}/{name}", tint)
+            else:  # compared, the chassis (the first body) takes the controller's colour
+                log_visual_meshes(rec, f"{base}/{name}", meshes, tint if i == 0 else None)
+            log_body_poses(rec, f"{base}/{name}", poses, bp[:, b] + offset, bq[:, b])
+    pose = tr.extra["pose"]
+    path_color = PALETTE[color_index % len(PALETTE)] if ctl else [214, 39, 40]
+    log_path(rec, f"world/path/{ctl}" if ctl else "world/path", poses, pose[:, :3] + offset,
+             path_color)
 
 
 # -- documents ------------------------------------------------------------------------------------

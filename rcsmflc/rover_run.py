@@ -19,7 +19,7 @@ from .hybrid import Hybrid
 from .metrics import PhaseSpan, rms
 from .robot import RobotError, load_robot
 from .rover import RoverPlant, roll_pitch_from_quat
-from .runner import STOPS, RunResult, Samples, _Recorder, no_gc, stop_message, summarize
+from .runner import STOPS, RunResult, _Recorder, no_gc, stop_message, summarize
 from .scenario import ROOT, Scenario
 from .terrain import GradeProfile, rolling_profile
 
@@ -27,6 +27,28 @@ from .terrain import GradeProfile, rolling_profile
 POSE_RATE_HZ = 60.0
 #: the progress callback is called once per this many pose samples (a simulated second)
 PROGRESS_EVERY_POSES = 60
+
+
+class _Samples:
+    """Fixed-shape samples copied into one preallocated array, doubled when full.
+
+    One array copy per sample and no object per sample: for a run's 3400 pose samples of
+    every body 2.5 ms, against 8 ms for a list of copies made into an array at the end.
+    """
+
+    def __init__(self, shape: tuple[int, ...], capacity: int) -> None:
+        self._a = np.empty((max(capacity, 1), *shape))
+        self.n = 0
+
+    def add(self, value) -> None:
+        if self.n == len(self._a):
+            self._a = np.concatenate([self._a, np.empty_like(self._a)])
+        self._a[self.n] = value
+        self.n += 1
+
+    def array(self) -> np.ndarray:
+        """The samples so far (a view: the run hands it over and adds no more)."""
+        return self._a[:self.n]
 
 
 def build_profile(scn: Scenario):
@@ -65,40 +87,14 @@ def build_hybrid(scn: Scenario, plant: RoverPlant) -> Hybrid:
                   plant.dt_s, plant.u_min, plant.u_max, h.derivative_filter_s, h.speed_filter_s)
 
 
-def step_columns(scn: Scenario, plant: RoverPlant, hyb: Hybrid, k0: int, x_m: np.ndarray,
-                 u_n: np.ndarray) -> dict[str, np.ndarray]:
-    """The per-step columns that follow from the loop's position and force, for the steps
-    ``k0 ..``: set-point ``y_d``, the feedforward force ``f_ff_n``, the saturation flag, the
-    wheel torque and the grade under the robot (truth).
-
-    Derived after the loop rather than appended per step: the set-point and the feedforward
-    are functions of time, saturation is the hybrid's clip at the force limits.  The
-    recording's writer derives a streamed block's columns with this function too.
-    """
-    v_target, ramp_s = scn.speed.target_mps, scn.speed.ramp_s
-    a_ramp = v_target / ramp_s
-    t_s = (k0 + np.arange(len(x_m))) * plant.dt_s
-    a_d = np.where(t_s < ramp_s, a_ramp, 0.0)
-    return {
-        "y_d": np.where(t_s < ramp_s, a_ramp * t_s, v_target),
-        "grade": np.asarray(plant.profile.grade_at(x_m)),
-        "f_ff_n": hyb.m_eff_kg * a_d,
-        "saturated": np.abs(u_n) >= plant.u_max,
-        "torque_nm": plant.wheel_torque_nm(u_n),
-    }
-
-
 def run_rover(scn: Scenario, progress=None, *, partial: bool = False,
-              bodies: bool = False, stream=None) -> RunResult:
+              bodies: bool = False) -> RunResult:
     """Run a rover scenario once; see :func:`rcsmflc.runner.run`.
 
     With ``bodies`` the trace's extra also holds ``body_pos`` [F, nbody, 3] and
     ``body_quat`` [F, nbody, 4] (w, x, y, z): every body's world pose at the ``pose_step``
     samples, for the recording's 3-D view; and a URDF robot's visual meshes are loaded into
-    the result's ``visuals``.  ``stream`` (the recording's writer, see
-    :mod:`rcsmflc.writer`) is handed the samples once per simulated second, while the run
-    goes on: ``stream.block(k0, rows, snap_steps, snaps, pose_steps, poses, body_pos,
-    body_quat)``.
+    the result's ``visuals``.
     """
     plant = build_plant(scn)
     hyb = build_hybrid(scn, plant)
@@ -122,9 +118,9 @@ def run_rover(scn: Scenario, progress=None, *, partial: bool = False,
     pose_k = []
     cap = min(max_steps // pose_every + 1, 1 << 16)
     nb = plant.model.nbody
-    pose_p = Samples((7,), cap)
-    body_p = Samples((nb, 3), cap if bodies else 1)
-    body_q = Samples((nb, 4), cap if bodies else 1)
+    pose_p = _Samples((7,), cap)
+    body_p = _Samples((nb, 3), cap if bodies else 1)
+    body_q = _Samples((nb, 4), cap if bodies else 1)
     xpos, xquat = plant.data.xpos, plant.data.xquat
     stop = None
     obs = plant.reset(scn.seed)
@@ -136,7 +132,6 @@ def run_rover(scn: Scenario, progress=None, *, partial: bool = False,
     add_pose, add_body_p, add_body_q = pose_p.add, body_p.add, body_q.add
     wall0 = time.perf_counter()
     k = 0
-    sent_poses = 0
     with no_gc():
         try:
             while k < max_steps and x < x_end:
@@ -156,15 +151,8 @@ def run_rover(scn: Scenario, progress=None, *, partial: bool = False,
                     if bodies:  # only at the pose rate: the per-step path stays as lean as before
                         add_body_p(xpos)
                         add_body_q(xquat)
-                    if len(pose_k) % PROGRESS_EVERY_POSES == 0:
-                        if progress is not None:
-                            progress(x / x_end)
-                        if stream is not None:
-                            p0 = sent_poses
-                            sent_poses = len(pose_k)
-                            stream.block(*rec.block(), pose_k[p0:], pose_p.array()[p0:],
-                                         body_p.array()[p0:] if bodies else None,
-                                         body_q.array()[p0:] if bodies else None)
+                    if progress is not None and len(pose_k) % PROGRESS_EVERY_POSES == 0:
+                        progress(x / x_end)
                 k += 1
         except STOPS as exc:
             if not partial:
@@ -182,16 +170,28 @@ def run_rover(scn: Scenario, progress=None, *, partial: bool = False,
     wall = time.perf_counter() - wall0
 
     cols = rec.columns_as_arrays()
+    grade_at = profile.grade_at
     x = cols["x_m"]
-    extra = step_columns(scn, plant, hyb, 0, x, cols["u"])
-    v_d = extra.pop("y_d")
+    u = cols["u"]
+    # Derived once here rather than appended per step: the set-point and the feedforward are
+    # functions of time, saturation is the hybrid's clip at the force limits.
+    t_s = np.arange(len(x)) * dt
+    v_d = np.where(t_s < ramp_s, a_ramp * t_s, v_target)
+    a_d = np.where(t_s < ramp_s, a_ramp, 0.0)
     poses = pose_p.array()
     roll, pitch = roll_pitch_from_quat(poses[:, 3:])
-    grade_pose = np.asarray(profile.grade_at(poses[:, 0]))
-    extra.update({"x_m": x, "pose_step": np.asarray(pose_k, dtype=np.int64), "pose": poses})
+    grade_pose = np.asarray(grade_at(poses[:, 0]))
+    extra = {
+        "x_m": x,
+        "grade": np.asarray(grade_at(x)),
+        "f_ff_n": hyb.m_eff_kg * a_d,
+        "saturated": np.abs(u) >= plant.u_max,
+        "pose_step": np.asarray(pose_k, dtype=np.int64), "pose": poses,
+    }
     if bodies:
         extra["body_pos"] = body_p.array()
         extra["body_quat"] = body_q.array()
+    extra["torque_nm"] = plant.wheel_torque_nm(u)
     starts = list(profile.boundaries_m)
     phase_defs = []
     for i, b in enumerate(starts):

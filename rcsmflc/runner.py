@@ -92,8 +92,7 @@ def welding_reference(scn: Scenario) -> tuple[np.ndarray, list[tuple[str, int, i
 
 
 # -- the run -------------------------------------------------------------------------------------
-def run(scn: Scenario, progress=None, *, partial: bool = False, bodies: bool = False,
-        stream=None) -> RunResult:
+def run(scn: Scenario, progress=None, *, partial: bool = False, bodies: bool = False) -> RunResult:
     """Run ``scn`` once (or ``trials`` times for iterative learning) and return the result.
 
     Parameters
@@ -108,9 +107,6 @@ def run(scn: Scenario, progress=None, *, partial: bool = False, bodies: bool = F
     bodies : bool
         Rover only: also sample every body's world pose at the pose rate (the 3-D view of
         a recording); off by default because only the recording needs it.
-    stream : optional
-        Rover only: the recording's writer (:mod:`rcsmflc.writer`), handed the samples in
-        blocks while the run goes on.
 
     Raises
     ------
@@ -120,7 +116,7 @@ def run(scn: Scenario, progress=None, *, partial: bool = False, bodies: bool = F
     if scn.plant == "rover":
         from .rover_run import run_rover  # MuJoCo only needed for the rover
 
-        return run_rover(scn, progress, partial=partial, bodies=bodies, stream=stream)
+        return run_rover(scn, progress, partial=partial, bodies=bodies)
     return _run_welding(scn, progress, partial)
 
 
@@ -208,58 +204,6 @@ def _band(scn: Scenario, y_d: np.ndarray) -> float:
     return m.band_rel * max(float(np.max(np.abs(y_d))), 1e-12)
 
 
-class Samples:
-    """Fixed-shape samples in one preallocated array, doubled when full.
-
-    One array copy per sample (:meth:`add`) or per block (:meth:`extend`) and no object
-    per sample: for a run's 3400 pose samples of every body 2.5 ms, against 8 ms for a list
-    of copies made into an array at the end.
-    """
-
-    def __init__(self, shape: tuple[int, ...], capacity: int, dtype=float) -> None:
-        self._a = np.empty((max(capacity, 1), *shape), dtype=dtype)
-        self.n = 0
-
-    def _room(self, m: int) -> None:
-        if self.n + m > len(self._a):
-            grown = np.empty((max(2 * len(self._a), self.n + m), *self._a.shape[1:]),
-                             dtype=self._a.dtype)
-            grown[:self.n] = self._a[:self.n]
-            self._a = grown
-
-    def add(self, value) -> None:
-        if self.n == len(self._a):
-            self._room(1)
-        self._a[self.n] = value
-        self.n += 1
-
-    def extend(self, values: np.ndarray) -> None:
-        """Append a block of samples (the first block is taken over without a copy)."""
-        if self.n == 0 and len(values) >= len(self._a) and values.dtype == self._a.dtype:
-            self._a = values
-            self.n = len(values)
-            return
-        self._room(len(values))
-        self._a[self.n:self.n + len(values)] = values
-        self.n += len(values)
-
-    def array(self) -> np.ndarray:
-        """The samples so far (a view: valid until the next add)."""
-        return self._a[:self.n]
-
-
-def forward_fill(snap_k: np.ndarray, snaps: list[tuple], k0: int, k1: int,
-                 names: tuple[str, ...]) -> dict[str, np.ndarray]:
-    """Per-step arrays of steps ``k0 .. k1-1`` from snapshots taken at steps ``snap_k``
-    (increasing, ``snap_k[0] <= k0``): each step holds the latest snapshot at or before it."""
-    idx = np.searchsorted(snap_k, np.arange(k0, k1), side="right") - 1
-    out = {}
-    for j, name in enumerate(names):
-        col = np.asarray([r[j] for r in snaps], dtype=float)
-        out[name] = col[idx] if k1 > k0 else col[:0]
-    return out
-
-
 class _Recorder:
     """Per-step samples as rows (one append per step), arrays at the end.
 
@@ -275,9 +219,6 @@ class _Recorder:
             add((y, y_true, u, ...))
             if ctl.events != last_events:
                 last_events = rec.snap(k)
-
-    A run whose samples are streamed (to the recording's writer) takes them out in blocks
-    with :meth:`block`; each row is converted to floats once either way.
     """
 
     INSPECT = ("mode", "delta", "universe_lo", "universe_hi", "events", "crossings")
@@ -289,9 +230,6 @@ class _Recorder:
         self._ctl = ctl
         self._snap_k: list[int] = []
         self._snaps: list[tuple] = []
-        self._blocks: list[np.ndarray] = []
-        self._converted = 0
-        self._snaps_given = 0
         self.last_events = self.snap(0)
 
     def snap(self, k: int) -> int:
@@ -302,29 +240,11 @@ class _Recorder:
         self._snaps.append((c.mode, c.delta, c.universe_lo, c.universe_hi, c.events, c.crossings))
         return c.events
 
-    def _convert(self, n: int) -> np.ndarray:
-        w = len(self.columns)
-        whole = self._converted == 0 and n == len(self.rows)
-        rows = self.rows if whole else self.rows[self._converted:n]
-        flat = np.fromiter(itertools.chain.from_iterable(rows), dtype=float,
-                           count=(n - self._converted) * w)
-        self._converted = n
-        return flat.reshape(-1, w)
-
-    def block(self) -> tuple[int, np.ndarray, list[int], list[tuple]]:
-        """The rows since the last block: ``(first step, rows [m, columns], snapshot steps,
-        snapshots)`` (the snapshots taken since the last block)."""
-        k0 = self._converted
-        table = self._convert(len(self.rows))
-        self._blocks.append(table)
-        s0, self._snaps_given = self._snaps_given, len(self._snaps)
-        return k0, table, self._snap_k[s0:], self._snaps[s0:]
-
     def columns_as_arrays(self) -> dict[str, np.ndarray]:
         """The rows so far as one float array per column."""
-        table = self._convert(len(self.rows))
-        if self._blocks:
-            table = np.concatenate(self._blocks + [table])
+        n, w = len(self.rows), len(self.columns)
+        flat = np.fromiter(itertools.chain.from_iterable(self.rows), dtype=float, count=n * w)
+        table = flat.reshape(n, w)
         return {name: table[:, j].copy() for j, name in enumerate(self.columns)}
 
     def trace(self, phases, dt_s: float, y_d: np.ndarray, extra=None,
@@ -342,7 +262,10 @@ class _Recorder:
         ks = np.asarray(self._snap_k, dtype=np.int64)
         keep = ks < n
         rows = [r for r, ok in zip(self._snaps, keep) if ok]
-        arr.update(forward_fill(ks[keep], rows, 0, n, self.INSPECT))
+        idx = np.searchsorted(ks[keep], np.arange(n), side="right") - 1
+        for j, name in enumerate(self.INSPECT):
+            col = np.asarray([r[j] for r in rows], dtype=float)
+            arr[name] = col[idx] if n else col[:0]
         for k in ("mode", "events", "crossings"):
             arr[k] = arr[k].astype(np.int64)
         phase = np.zeros(n, dtype=np.int64)

@@ -136,9 +136,9 @@ def test_pose_samples_keep_every_sample_when_the_buffer_outgrows_its_first_size(
     """The run's pose-sample buffer doubles when full (a run longer than it was sized
     for) and hands back every sample in order; a Ctrl-C cut (``n`` lowered) keeps the
     first ``n``."""
-    from rcsmflc.runner import Samples
+    from rcsmflc.rover_run import _Samples
 
-    samples = Samples((2, 3), 1)
+    samples = _Samples((2, 3), 1)
     want = np.arange(10 * 6, dtype=float).reshape(10, 2, 3)
     for row in want:
         samples.add(row)
