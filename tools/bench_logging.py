@@ -9,7 +9,8 @@ does).  Both include building the MuJoCo model.  The two are interleaved, after 
 untimed warm-up of each (imports, Rerun's thread pools, first-touch allocations); each
 round's quotient with / without is taken and ``ratio`` is their median, so a drift of the
 machine's speed between rounds (seen here: 1.5x within a minute) cancels within a round
-(``ratio_of_medians`` is the plain quotient, for comparison).  The cold first write of the
+(``ratio_of_medians`` is the plain quotient, for comparison; ``ratio_quartiles`` the
+spread of the rounds' quotients).  The cold first write of the
 process (Rerun starting its threads) is reported separately as ``cold_write_s``.
 
 Wall times of a half-second run vary by +-15 % on a shared 2-core machine, more than the
@@ -82,12 +83,16 @@ def main(argv: list[str] | None = None) -> int:
             t_write.append(write)
             c_with.append(cpu)
 
+    quotients = [w / wo for w, wo in zip(t_with, t_without)]
     out = {
         "scenario": scn.name,
         "repeats": args.repeats,
         "run_s_without": statistics.median(t_without),
         "run_s_with": statistics.median(t_with),
-        "ratio": statistics.median(w / wo for w, wo in zip(t_with, t_without)),
+        "ratio": statistics.median(quotients),
+        # the spread of single rounds: how far one bench run's median can be trusted
+        "ratio_quartiles": statistics.quantiles(quotients, n=4)[::2] if len(quotients) > 1
+        else [quotients[0]] * 2,
         "ratio_of_medians": statistics.median(t_with) / statistics.median(t_without),
         "write_s": statistics.median(t_write),
         "write_fraction": statistics.median(w / wo for w, wo in zip(t_write, t_without)),
@@ -103,7 +108,8 @@ def main(argv: list[str] | None = None) -> int:
         print(json.dumps(out))
     else:
         print(f"{scn.name}: run without recording {out['run_s_without']:.3f} s, with "
-              f"{out['run_s_with']:.3f} s (ratio {out['ratio']:.3f}); writing the file "
+              f"{out['run_s_with']:.3f} s (ratio {out['ratio']:.3f}, rounds' quartiles "
+              f"{out['ratio_quartiles'][0]:.3f}-{out['ratio_quartiles'][1]:.3f}); writing the file "
               f"{out['write_s'] * 1e3:.1f} ms = {100 * out['write_fraction']:.1f} % of the run "
               f"(first write of the process {cold_write * 1e3:.1f} ms, {size / 1e6:.1f} MB); CPU "
               f"ratio {out['cpu_ratio']:.3f}; medians of {args.repeats} interleaved rounds")
