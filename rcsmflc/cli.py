@@ -168,18 +168,18 @@ def _progress(args, label: str) -> Progress | None:
 # -- recording options ----------------------------------------------------------------------------
 def _recording_target(args, scenario_name: str, controller: str):
     """The validated file to write (None for ``--no-rrd``) and the live viewers."""
-    from . import recording
+    from . import targets
 
     path = None
     if not args.no_rrd:
-        path = recording.check_path(args.rrd if args.rrd is not None
-                                    else recording.default_path(scenario_name, controller))
+        path = targets.check_path(args.rrd if args.rrd is not None
+                                  else targets.default_path(scenario_name, controller))
     for flag, port in (("--grpc-port", args.grpc_port), ("--web-port", args.web_port)):
         if not 0 < port < 65536:
             raise ConfigError(f"{flag}: {port} is not a port (1..65535)")
-    viewers = recording.Viewers(
+    viewers = targets.Viewers(
         spawn=args.spawn, serve=args.serve, grpc_port=args.grpc_port, web_port=args.web_port,
-        connect=None if args.connect is None else recording.connect_url(args.connect))
+        connect=None if args.connect is None else targets.connect_url(args.connect))
     if args.spawn and sys.platform.startswith("linux") and not (
             os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
         # the native viewer needs a screen; without one it would fail after a 6 s wait
@@ -190,10 +190,10 @@ def _recording_target(args, scenario_name: str, controller: str):
 
 def _write(results, path, viewers, names=None) -> str | None:
     """Write the recording; on Ctrl-C while writing, no file and exit 130 (via main)."""
-    from . import recording
-
     if path is None and not viewers.any:
         return None
+    from . import recording  # imports Rerun: only when there is something to write
+
     try:
         recording.write(results, path, viewers, names)
     except KeyboardInterrupt:
@@ -207,9 +207,9 @@ def _write(results, path, viewers, names=None) -> str | None:
 
 
 def _serve_forever(viewers) -> None:
-    from . import recording
+    from . import targets
 
-    print(f"rcsmflc: serving the web viewer at {recording.web_viewer_url(viewers)} "
+    print(f"rcsmflc: serving the web viewer at {targets.web_viewer_url(viewers)} "
           f"(Ctrl-C to stop)", file=sys.stderr, flush=True)
     try:
         while True:

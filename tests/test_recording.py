@@ -342,6 +342,19 @@ def test_no_rrd_writes_nothing(capsys, tmp_path, monkeypatch):
     assert list(tmp_path.iterdir()) == []
 
 
+def test_a_run_without_a_recording_never_imports_rerun(tmp_path):
+    """`rcsmflc run --no-rrd` (a rover and a welding run) finishes without importing Rerun:
+    a run that records nothing does not pay the ~0.35 s import."""
+    code = ("import sys\nfrom rcsmflc.cli import main\n"
+            f"assert main(['run', 'welding-step', *{sets(WELD_SHORT)!r}, '--no-rrd', '--quiet']) == 0\n"
+            f"assert main(['run', 'rover-uphill', *{sets(ROVER_SHORT)!r}, '--no-rrd', '--quiet']) == 0\n"
+            "print(sorted(m for m in sys.modules if m.split('.')[0] in ('rerun', 'rerun_bindings')))\n")
+    out = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True,
+                         text=True, timeout=120, env={**os.environ, "PYTHONPATH": str(REPO)})
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip().splitlines()[-1] == "[]"
+
+
 def test_table_run_ends_with_a_summary_line_naming_the_recording(capsys, tmp_path):
     """Without --json the table is followed by one summary line: verdict and recording."""
     path = tmp_path / "w.rrd"

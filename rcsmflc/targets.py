@@ -1,0 +1,145 @@
+"""Where a recording goes: the ``.rrd`` file and the live viewers, checked before a run.
+
+Nothing here imports Rerun (about 0.35 s), so a run without a recording (``--no-rrd``)
+never pays for it; :mod:`rcsmflc.recording` writes to these targets after the run.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import socket
+import tempfile
+import uuid
+from dataclasses import dataclass
+from pathlib import Path
+from urllib.parse import urlparse
+
+from .config import ConfigError
+
+APP_ID = "rcsmflc"
+#: default folder of recordings, relative to the working directory
+RECORDINGS_DIR = Path("recordings")
+DEFAULT_GRPC_PORT = 9876
+DEFAULT_WEB_PORT = 9090
+DEFAULT_CONNECT_URL = f"rerun+http://127.0.0.1:{DEFAULT_GRPC_PORT}/proxy"
+
+
+def default_path(scenario: str, controller: str) -> Path:
+    """``recordings/<scenario>-<controller>.rrd`` (relative to the working directory).
+
+    A scenario's ``name`` can be any string: characters other than letters, digits and
+    ``._-`` become ``_`` so the name stays one file in ``recordings/``.
+    """
+    def safe(text: str) -> str:
+        return re.sub(r"[^A-Za-z0-9._-]", "_", text).strip(".") or "run"
+
+    return RECORDINGS_DIR / f"{safe(scenario)}-{safe(controller)}.rrd"
+
+
+def check_path(path: str | Path) -> Path:
+    """Validate a recording target before anything runs; ConfigError (field ``--rrd``) if not.
+
+    The name must end in ``.rrd`` (the viewer picks its loader by extension) and must not
+    be a directory; the nearest existing folder on its way must accept a new file, probed
+    by creating and removing a temporary file there: the only test that holds for every
+    user (root included) and file system.  Nothing is left behind; a missing folder is
+    created by :func:`rcsmflc.recording.write`, once the run has something to write.
+    """
+    p = Path(path)
+    if not str(path).strip() or p.suffix != ".rrd" or p.name == ".rrd":
+        raise ConfigError(f"--rrd: {str(path)!r} must be a file name ending in .rrd")
+    if p.is_dir():
+        raise ConfigError(f"--rrd: {p} is a directory")
+    folder = p.parent
+    while not folder.exists() and folder != folder.parent:
+        folder = folder.parent
+    if not folder.is_dir():
+        raise ConfigError(f"--rrd: {folder} is not a folder")
+    try:
+        fd, probe = tempfile.mkstemp(dir=folder, prefix=f".{p.name}.", suffix=".probe")
+    except OSError as exc:
+        raise ConfigError(f"--rrd: cannot write in {folder}: {exc.strerror}") from None
+    os.close(fd)
+    os.unlink(probe)
+    return p
+
+
+def connect_url(addr: str | None) -> str:
+    """``--connect [ADDR]``: a port or a ``rerun+http://HOST:PORT/proxy`` URL (ConfigError)."""
+    if addr is None or addr == "":
+        return DEFAULT_CONNECT_URL
+    if addr.isdigit():
+        return f"rerun+http://127.0.0.1:{int(addr)}/proxy"
+    u = urlparse(addr)
+    if u.scheme not in ("rerun", "rerun+http", "rerun+https") or u.path != "/proxy" or not u.hostname:
+        raise ConfigError(f"--connect: {addr!r} must be a port or a URL like {DEFAULT_CONNECT_URL}")
+    return addr
+
+
+def _listening(url: str, timeout_s: float = 1.0) -> bool:
+    u = urlparse(url)
+    port = u.port or (443 if u.scheme == "rerun+https" else DEFAULT_GRPC_PORT)
+    try:
+        with socket.create_connection((u.hostname, port), timeout=timeout_s):
+            return True
+    except OSError:
+        return False
+
+
+@dataclass
+class Viewers:
+    """Live viewers to send a recording to, besides (or instead of) the file.
+
+    ``spawn`` starts a native viewer on ``grpc_port``; ``connect`` is the URL of a running
+    one; ``serve`` hosts a gRPC server on ``grpc_port`` and the web viewer on ``web_port``
+    (the process then keeps serving until Ctrl-C, as Rerun's ``--serve`` does).
+    """
+
+    spawn: bool = False
+    connect: str | None = None
+    serve: bool = False
+    grpc_port: int = DEFAULT_GRPC_PORT
+    web_port: int = DEFAULT_WEB_PORT
+    #: the live stream while serving (dropping it would shut the server down)
+    live: object = None
+
+    @property
+    def any(self) -> bool:
+        return self.spawn or self.connect is not None or self.serve
+
+    def prepare(self) -> None:
+        """Start or check the viewers before the run (ConfigError if one is unusable)."""
+        if self.connect is not None and not _listening(self.connect):
+            raise ConfigError(f"--connect: no Rerun viewer listens at {self.connect} "
+                              f"(start one with `rerun`)")
+        if self.spawn:
+            url = f"rerun+http://127.0.0.1:{self.grpc_port}/proxy"
+            if not _listening(url, 0.2):
+                exe = _viewer_executable()
+                if exe is None:
+                    raise ConfigError("--spawn: no `rerun` viewer executable found")
+                import rerun as rr  # only here: a run without viewers never imports it
+
+                # a throw-away stream: rerun's spawn() needs one to be enabled
+                tmp = rr.RecordingStream(APP_ID, recording_id=uuid.uuid4())
+                rr.sinks.spawn(port=self.grpc_port, connect=False, recording=tmp,
+                               executable_path=exe)
+                if not _listening(url):
+                    raise ConfigError("--spawn: the Rerun viewer did not start (no display?); "
+                                      "use --serve for the web viewer or open the file later")
+            self.connect = url
+
+
+def _viewer_executable() -> str | None:
+    import shutil
+    import sys
+
+    here = Path(sys.executable).parent / "rerun"
+    return str(here) if here.exists() else shutil.which("rerun")
+
+
+def web_viewer_url(viewers: Viewers) -> str:
+    """Where ``--serve`` hosts the web viewer, connected to its gRPC server."""
+    return (f"http://127.0.0.1:{viewers.web_port}/?url="
+            f"rerun%2Bhttp%3A%2F%2F127.0.0.1%3A{viewers.grpc_port}%2Fproxy")
