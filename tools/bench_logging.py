@@ -1,6 +1,6 @@
 """What the Rerun recording costs: ``rover-uphill`` with and without it, in one process.
 
-    python tools/bench_logging.py [--scenario rover-uphill] [--repeats 5] [--set K=V ...] [--json]
+    python tools/bench_logging.py [--scenario rover-uphill] [--repeats 11] [--set K=V ...] [--json]
 
 "Without" is ``runner.run(scn)`` (what ``rcsmflc run --no-rrd`` does); "with" is
 ``runner.run(scn, bodies=True)`` (the extra pose sampling the 3-D view needs) followed by
@@ -41,7 +41,8 @@ from rcsmflc.runner import run
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scenario", default="rover-uphill")
-    ap.add_argument("--repeats", type=int, default=5, help="timed runs of each (median)")
+    ap.add_argument("--repeats", type=int, default=11,
+                    help="timed rounds (median; single rounds here spread 0.8-1.3)")
     ap.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
