@@ -23,6 +23,7 @@ from typing import TextIO
 
 from . import controller as controllers
 from . import scenario as scenarios
+from . import targets
 from .config import ConfigError
 from .plant import PlantFault
 
@@ -62,13 +63,13 @@ def _add_recording_args(p: argparse.ArgumentParser, default: str) -> None:
     live.add_argument("--spawn", action="store_true", help="also stream to a new native viewer")
     live.add_argument("--connect", nargs="?", const="", metavar="ADDR",
                       help="also stream to a running viewer: a port or "
-                           "rerun+http://HOST:PORT/proxy (default 127.0.0.1:9876)")
+                           f"rerun+http://HOST:PORT/proxy (default {targets.DEFAULT_CONNECT_URL})")
     live.add_argument("--serve", action="store_true",
                       help="also host the web viewer and a gRPC server, then serve until Ctrl-C")
-    g.add_argument("--grpc-port", type=int, default=9876, metavar="N",
-                   help="gRPC port of --spawn and --serve (default 9876)")
-    g.add_argument("--web-port", type=int, default=9090, metavar="N",
-                   help="HTTP port of the --serve web viewer (default 9090)")
+    g.add_argument("--grpc-port", type=int, default=targets.DEFAULT_GRPC_PORT, metavar="N",
+                   help=f"gRPC port of --spawn and --serve (default {targets.DEFAULT_GRPC_PORT})")
+    g.add_argument("--web-port", type=int, default=targets.DEFAULT_WEB_PORT, metavar="N",
+                   help=f"HTTP port of the --serve web viewer (default {targets.DEFAULT_WEB_PORT})")
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -168,8 +169,6 @@ def _progress(args, label: str) -> Progress | None:
 # -- recording options ----------------------------------------------------------------------------
 def _recording_target(args, scenario_name: str, controller: str):
     """The validated file to write (None for ``--no-rrd``) and the live viewers."""
-    from . import targets
-
     path = None
     if not args.no_rrd:
         path = targets.check_path(args.rrd if args.rrd is not None
@@ -207,8 +206,6 @@ def _write(results, path, viewers, names=None) -> str | None:
 
 
 def _serve_forever(viewers) -> None:
-    from . import targets
-
     print(f"rcsmflc: serving the web viewer at {targets.web_viewer_url(viewers)} "
           f"(Ctrl-C to stop)", file=sys.stderr, flush=True)
     try:
