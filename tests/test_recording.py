@@ -608,7 +608,8 @@ def test_json_and_quiet_runs_print_nothing_on_stderr(capsys, tmp_path):
 # -- the benchmark tool and the files themselves -----------------------------------------------------
 def test_bench_logging_prints_the_three_figures():
     """tools/bench_logging.py --json prints one object with run_s_without, run_s_with and
-    their ratio (here on a short rover run, one repeat)."""
+    their ratio (here on a short rover run, one repeat), and the floor: the same entities
+    with two samples each make a smaller file."""
     proc = subprocess.run(
         [sys.executable, "tools/bench_logging.py", "--json", "--repeats", "1",
          *sets(ROVER_SHORT)], cwd=REPO, capture_output=True, text=True, timeout=120)
@@ -616,6 +617,8 @@ def test_bench_logging_prints_the_three_figures():
     data = json.loads(proc.stdout)
     assert data["run_s_without"] > 0 and data["run_s_with"] > 0
     assert data["ratio"] == pytest.approx(data["run_s_with"] / data["run_s_without"])
+    assert data["fixed_fraction"] > 0
+    assert 0 < data["fixed_rrd_bytes"] < data["rrd_bytes"]
 
 
 def test_rerun_rrd_verify_accepts_every_recording_the_tests_wrote():

@@ -19,12 +19,18 @@ time of the write alone over the round's run without it, and ``cpu_ratio``, the 
 process CPU time (all threads, Rerun's encoder included; other processes'
 load does not count).  Importing rerun (about 0.35 s, once per process) is in neither.
 
+``fixed_fraction`` is the recording's floor: each round also writes the same run cut to its
+first and last sample (every series and every body's pose: the same entities, blueprint,
+geoms, terrain and documents, a few kB of samples), timed over that round's run without a
+recording.  What a recording of this content costs before a single sample is sent.
+
 With ``--json`` stdout holds one object ``{"run_s_without", "run_s_with", "ratio", ...}``.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import statistics
 import sys
@@ -32,10 +38,34 @@ import tempfile
 import time
 from pathlib import Path
 
+import numpy as np
+
 from rcsmflc import recording
 from rcsmflc import scenario as scenarios
 from rcsmflc.config import ConfigError
-from rcsmflc.runner import run
+from rcsmflc.runner import RunResult, Trace, run
+
+
+def ends_only(result: RunResult) -> RunResult:
+    """``result`` with every per-step and per-pose array cut to its first and last sample."""
+    tr = result.trace
+    n = len(tr.t_s)
+    n_pose = len(tr.extra.get("pose_step", ()))
+    steps = np.unique([0, max(n - 1, 0)])[: n]
+    pose_rows = np.unique([0, max(n_pose - 1, 0)])[: n_pose]
+
+    def cut(a):
+        a = np.asarray(a)
+        if a.ndim and len(a) == n:
+            return a[steps]
+        if a.ndim and len(a) == n_pose:
+            return a[pose_rows]
+        return a
+
+    fields = {f.name: cut(getattr(tr, f.name)) for f in dataclasses.fields(Trace)
+              if f.name != "extra"}
+    extra = {k: cut(v) for k, v in tr.extra.items()}
+    return dataclasses.replace(result, trace=Trace(**fields, extra=extra))
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -63,26 +93,34 @@ def main(argv: list[str] | None = None) -> int:
             run(scn)
             return time.perf_counter() - t0, time.process_time() - c0
 
-        def with_recording() -> tuple[float, float, float]:
+        def with_recording() -> tuple[float, float, float, RunResult]:
             c0, t0 = time.process_time(), time.perf_counter()
             result = run(scn, bodies=True)
             t1 = time.perf_counter()
             recording.write([result], target)
             t2 = time.perf_counter()
-            return t2 - t0, t2 - t1, time.process_time() - c0
+            return t2 - t0, t2 - t1, time.process_time() - c0, result
+
+        def floor_write(result: RunResult) -> float:
+            t0 = time.perf_counter()
+            recording.write([ends_only(result)], target)
+            return time.perf_counter() - t0
 
         without()
-        _, cold_write, _ = with_recording()  # warm-up; Rerun's first write starts its threads
+        _, cold_write, _, result = with_recording()  # warm-up: Rerun's first write starts its threads
         size = target.stat().st_size
-        t_without, t_with, t_write, c_without, c_with = [], [], [], [], []
+        floor_write(result)
+        floor_size = target.stat().st_size
+        t_without, t_with, t_write, c_without, c_with, t_floor = [], [], [], [], [], []
         for _ in range(args.repeats):
             wall, cpu = without()
             t_without.append(wall)
             c_without.append(cpu)
-            total, write, cpu = with_recording()
+            total, write, cpu, result = with_recording()
             t_with.append(total)
             t_write.append(write)
             c_with.append(cpu)
+            t_floor.append(floor_write(result))
 
     quotients = [w / wo for w, wo in zip(t_with, t_without)]
     out = {
@@ -100,8 +138,11 @@ def main(argv: list[str] | None = None) -> int:
         "cpu_s_without": statistics.median(c_without),
         "cpu_s_with": statistics.median(c_with),
         "cpu_ratio": statistics.median(w / wo for w, wo in zip(c_with, c_without)),
+        "fixed_write_s": statistics.median(t_floor),
+        "fixed_fraction": statistics.median(f / wo for f, wo in zip(t_floor, t_without)),
         "cold_write_s": cold_write,
         "rrd_bytes": size,
+        "fixed_rrd_bytes": floor_size,
         "all_s_without": t_without,
         "all_s_with": t_with,
     }
@@ -112,7 +153,9 @@ def main(argv: list[str] | None = None) -> int:
               f"{out['run_s_with']:.3f} s (ratio {out['ratio']:.3f}, rounds' quartiles "
               f"{out['ratio_quartiles'][0]:.3f}-{out['ratio_quartiles'][1]:.3f}); writing the file "
               f"{out['write_s'] * 1e3:.1f} ms = {100 * out['write_fraction']:.1f} % of the run "
-              f"(first write of the process {cold_write * 1e3:.1f} ms, {size / 1e6:.1f} MB); CPU "
+              f"(first write of the process {cold_write * 1e3:.1f} ms, {size / 1e6:.1f} MB); the same "
+              f"entities with two samples each {out['fixed_write_s'] * 1e3:.1f} ms = "
+              f"{100 * out['fixed_fraction']:.1f} % ({floor_size / 1e3:.0f} kB); CPU "
               f"ratio {out['cpu_ratio']:.3f}; medians of {args.repeats} interleaved rounds")
     return 0
 
