@@ -70,6 +70,56 @@ _MOVING = ("continuous", "revolute", "prismatic")
 _SHAPES = {"box": ("size",), "cylinder": ("radius", "length"), "sphere": ("radius",),
            "mesh": ("filename",)}
 
+# Physical ranges of the numbers a URDF gives (checked once, in _check_xml, before anything is
+# built).  Each is generous for a wheeled robot and keeps every figure derived from it (u_max
+# = N tau / r, I_R = sum I / r^2, MuJoCo's own sums) finite and far below MuJoCo's mjMAXVAL
+# (1e10), beyond which it zeroes the controls or calls the state diverged.
+#: a robot's extent: positions and sizes, m (a large mining truck is 15 m)
+MAX_LENGTH_M = 100.0
+#: smallest size of a geometry (wheel radius included), m: no robot part is smaller than a
+#: micrometre, and a wheel radius near zero would send u_max = N tau / r towards overflow
+MIN_SIZE_M = 1e-6
+#: a link's mass, kg: 1 mg (MuJoCo rejects moving bodies near its mjMINVAL, 1e-15) to 100 t
+MIN_MASS_KG, MAX_MASS_KG = 1e-6, 1e5
+#: an inertia tensor's entries, kg m^2: the heaviest link spread over the largest extent
+MAX_INERTIA_KGM2 = MAX_MASS_KG * MAX_LENGTH_M**2
+#: an effort limit (a wheel motor's torque limit, N m; N for a prismatic joint): a car's
+#: wheel sees a few kN m, 1e5 leaves room for any vehicle and for the large "unlimited"
+#: placeholders URDFs give passive joints, while u_max stays far below mjMAXVAL
+MAX_EFFORT_NM = 1e5
+#: a velocity limit, rad/s or m/s (unused here: bounded so that no absurd number passes
+#: silently; 1e5 rad/s is a million rpm)
+MAX_VELOCITY = 1e5
+#: joint range limits, rad (160 turns) or m
+MAX_TRAVEL = 1e3
+#: origin rpy, rad: two turns either way; more is no rotation a robot file means (degrees
+#: written as radians, most likely)
+MAX_ANGLE_RAD = 4.0 * math.pi
+#: a joint axis or a mesh scale, dimensionless: only the axis' direction is used, but a huge
+#: component would overflow its norm
+MAX_FACTOR = 1e3
+#: (element, attribute) -> (lowest, highest, unit) of every number of a link or a joint that
+#: yourdfpy reads into the model; each space-separated value of the attribute is checked
+_NUMBERS = {
+    ("origin", "xyz"): (-MAX_LENGTH_M, MAX_LENGTH_M, "m"),
+    ("origin", "rpy"): (-MAX_ANGLE_RAD, MAX_ANGLE_RAD, "rad"),
+    ("axis", "xyz"): (-MAX_FACTOR, MAX_FACTOR, ""),
+    ("box", "size"): (MIN_SIZE_M, MAX_LENGTH_M, "m"),
+    ("cylinder", "radius"): (MIN_SIZE_M, MAX_LENGTH_M, "m"),
+    ("cylinder", "length"): (MIN_SIZE_M, MAX_LENGTH_M, "m"),
+    ("sphere", "radius"): (MIN_SIZE_M, MAX_LENGTH_M, "m"),
+    ("mesh", "scale"): (-MAX_FACTOR, MAX_FACTOR, ""),
+    ("mass", "value"): (MIN_MASS_KG, MAX_MASS_KG, "kg"),
+    **{("inertia", a): (-MAX_INERTIA_KGM2, MAX_INERTIA_KGM2, "kg m^2")
+       for a in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")},
+    ("limit", "lower"): (-MAX_TRAVEL, MAX_TRAVEL, "rad or m"),
+    ("limit", "upper"): (-MAX_TRAVEL, MAX_TRAVEL, "rad or m"),
+    ("limit", "effort"): (0.0, MAX_EFFORT_NM, "N m or N"),
+    ("limit", "velocity"): (0.0, MAX_VELOCITY, "rad/s or m/s"),
+    ("dynamics", "damping"): (0.0, MAX_EFFORT_NM, "N m s/rad or N s/m"),
+    ("dynamics", "friction"): (0.0, MAX_EFFORT_NM, "N m or N"),
+}
+
 
 class RobotError(ValueError):
     """A robot file that cannot be used; the message names the file and the element."""
@@ -172,6 +222,12 @@ def _quiet_yourdfpy():
         log.setLevel(level)
 
 
+def _repeated(names: list[str]) -> str | None:
+    """The first name (in sorted order) that ``names`` holds more than once, or None."""
+    twice = sorted({n for n in names if names.count(n) > 1})
+    return twice[0] if twice else None
+
+
 def _matrix(origin) -> np.ndarray:
     return np.eye(4) if origin is None else np.asarray(origin, dtype=float)
 
@@ -222,9 +278,12 @@ class UrdfRobot:
         self._label = f"robot {self.path}"
         if not self.path.is_file():
             self._fail("no such file")
-        if not (math.isfinite(wheel_radius_m) and wheel_radius_m >= 0.0):
-            raise RobotError(f"rover.wheel_radius_m = {wheel_radius_m} must be >= 0 (0 = read it "
-                             f"from the wheels' collision geometry)")
+        # the radius the wheels get: this one, or a collision shape's (in the same range by
+        # _check_numbers)
+        if not (wheel_radius_m == 0.0 or MIN_SIZE_M <= wheel_radius_m <= MAX_LENGTH_M):
+            raise RobotError(f"rover.wheel_radius_m = {wheel_radius_m} must be 0 (read it from "
+                             f"the wheels' collision geometry) or in [{MIN_SIZE_M:g}, "
+                             f"{MAX_LENGTH_M:g}] m")
         self._check_xml()
         # yourdfpy's own resolver (relative to the file, then package:// upwards), kept so that
         # the meshes checked here are the ones the scene loads later
@@ -270,9 +329,17 @@ class UrdfRobot:
         if not root.get("name"):
             self._fail("<robot> has no name")
         for tag in ("link", "joint"):
+            names = []
             for i, el in enumerate(root.findall(tag)):
                 if not el.get("name"):
                     self._fail(f"<{tag}> number {i + 1} has no name")
+                names.append(el.get("name"))
+            twice = _repeated(names)
+            if twice is not None:  # yourdfpy would keep one of them silently
+                self._fail(f"{names.count(twice)} <{tag}>s are named '{twice}' (each {tag} "
+                           f"needs a name of its own)")
+            for el in root.findall(tag):
+                self._check_numbers(el, f"{tag} '{el.get('name')}'")
         for el in root.findall("joint"):
             for end in ("parent", "child"):
                 sub = el.find(end)
@@ -292,15 +359,35 @@ class UrdfRobot:
                     if missing:
                         self._fail(f"{where} <{shape.tag}>: no {missing[0]}=...")
 
+    def _check_numbers(self, el, where: str) -> None:
+        """Every number of ``el``'s sub-elements in its range of ``_NUMBERS`` (NaN and inf
+        never are), naming the element and the attribute."""
+        for child in el:
+            inner = where if child.tag == "geometry" else f"{where} <{child.tag}>"
+            for attr, raw in child.attrib.items():
+                bounds = _NUMBERS.get((child.tag, attr))
+                if bounds is None:
+                    continue
+                lo, hi, unit = bounds
+                try:
+                    ok = all(lo <= float(v) <= hi for v in raw.split())  # False for NaN
+                except ValueError:
+                    ok = False
+                if not ok:
+                    self._fail(f"{where} <{child.tag} {attr}=\"{raw}\">: "
+                               f"{'each value ' if len(raw.split()) > 1 else ''}must be a "
+                               f"number in [{lo:g}, {hi:g}]{' ' + unit if unit else ''}")
+            self._check_numbers(child, inner)
+
     def _check_tree(self) -> str:
         children = [j.child for j in self._joints]
         for j in self._joints:
             for end in ("parent", "child"):
                 if getattr(j, end) not in self._links:
                     self._fail(f"joint '{j.name}': {end} link '{getattr(j, end)}' is not a <link>")
-        twice = sorted({c for c in children if children.count(c) > 1})
-        if twice:
-            self._fail(f"link '{twice[0]}' is the child of more than one joint")
+        twice = _repeated(children)
+        if twice is not None:
+            self._fail(f"link '{twice}' is the child of more than one joint")
         roots = [n for n in self._links if n not in children]
         if len(roots) != 1:
             what = ", ".join(f"'{r}'" for r in roots) if roots else "none (a loop)"
@@ -324,16 +411,6 @@ class UrdfRobot:
         if j.type in ("revolute", "prismatic") and (
                 j.limit is None or j.limit.lower is None or j.limit.upper is None):
             self._fail(f"joint '{j.name}': a {j.type} joint needs <limit lower=... upper=...>")
-        for attr in ("damping", "friction"):
-            value = getattr(j.dynamics, attr, None) if j.dynamics is not None else None
-            if value is None:
-                continue
-            try:
-                v = float(value)
-            except ValueError:
-                v = math.nan
-            if not (math.isfinite(v) and v >= 0.0):
-                self._fail(f"joint '{j.name}' <dynamics {attr}=\"{value}\">: must be a number >= 0")
         if j.type != "fixed" and not np.linalg.norm(j.axis) > 0.0:
             self._fail(f"joint '{j.name}' <axis xyz=\"{' '.join(map(str, j.axis))}\">: zero axis")
 
@@ -349,15 +426,12 @@ class UrdfRobot:
                 self._fail(f"{where} (moved by joint '{mover.name}'): no <inertial> "
                            f"(a moving link needs a mass and an inertia)")
             return  # a frame welded to its parent (base_footprint, sensor frames): massless
+        # the mass's and the tensor's numbers are in range (_check_numbers); here: are they there
         if inertial.mass is None:
             self._fail(f"{where} <inertial>: no <mass>")
-        if not (math.isfinite(inertial.mass) and inertial.mass > 0.0):
-            self._fail(f"{where} <inertial> <mass value=\"{inertial.mass:g}\">: must be > 0 kg")
         if inertial.inertia is None:
             self._fail(f"{where} <inertial>: no <inertia>")
         inertia = np.asarray(inertial.inertia, dtype=float)
-        if not np.all(np.isfinite(inertia)):
-            self._fail(f"{where} <inertia>: not finite")
         moments = np.linalg.eigvalsh(inertia)
         # MuJoCo's test: positive principal moments obeying the triangle inequality
         if moments[0] <= 0.0 or moments[0] + moments[1] < moments[2] * (1.0 - 1e-9):
@@ -415,7 +489,12 @@ class UrdfRobot:
                     self._fail(f"rover.wheels: no joint '{n}' (joints: {', '.join(joints)})")
                 if joints[n].type != "continuous":
                     self._fail(f"rover.wheels: joint '{n}' is {joints[n].type}, not continuous")
-            candidates = [joints[n] for n in dict.fromkeys(names)]
+            twice = _repeated(names)
+            if twice is not None:  # most likely a typo for another wheel: silently dropping
+                # the copy would drive fewer wheels than the list has
+                self._fail(f"rover.wheels: joint '{twice}' is listed more than once (name "
+                           f"each wheel joint once)")
+            candidates = [joints[n] for n in names]
         else:
             candidates = [j for j in self._joints
                           if j.type == "continuous" and j.parent in self._chassis_links]
@@ -438,13 +517,11 @@ class UrdfRobot:
                            f"link '{j.child}' has {has}; set rover.wheel_radius_m")
             else:
                 radius, center, source = shape
-            if not radius > 0.0:
-                self._fail(f"joint '{j.name}': link '{j.child}' {source} radius {radius:g} must be > 0")
             effort = None if j.limit is None else j.limit.effort
             if effort is None:
                 self._fail(f"joint '{j.name}': no <limit effort=...> (the wheel motor's torque "
                            f"limit, N m)")
-            if not (math.isfinite(effort) and effort > 0.0):
+            if not effort > 0.0:  # within MAX_EFFORT_NM by _check_numbers; 0 is for passive joints
                 self._fail(f"joint '{j.name}' <limit effort=\"{effort:g}\">: must be > 0 (the wheel "
                            f"motor's torque limit, N m)")
             wheels.append(Wheel(j.name, j.child, radius, float(effort), center,
@@ -555,12 +632,21 @@ class UrdfRobot:
         with _quiet_yourdfpy():
             filename = self._resolve(fname=mesh.filename)
         try:
-            tm = trimesh.load(filename, force="mesh")
+            # numpy's warnings on a file's absurd numbers (trimesh rounds them to merge
+            # vertices) would be a second stderr line: the check below reports them
+            with np.errstate(all="ignore"):
+                tm = trimesh.load(filename, force="mesh")
         except Exception as exc:
             self._fail(f"mesh '{mesh.filename}' cannot be read ({exc})")
         scale = np.ones(3) if mesh.scale is None else np.broadcast_to(
             np.asarray(mesh.scale, dtype=float), (3,))
-        return np.asarray(tm.vertices, dtype=float) * scale, np.asarray(tm.faces, dtype=np.int64)
+        vertices = np.asarray(tm.vertices, dtype=float) * scale
+        # the file's numbers, as _check_numbers bounds the URDF's (a collision mesh is read
+        # only when the model is built)
+        if not (len(vertices) and np.all(np.abs(vertices) <= MAX_LENGTH_M)):  # False for NaN
+            self._fail(f"mesh '{mesh.filename}': its vertices (times the scale) must be finite "
+                       f"and within {MAX_LENGTH_M:g} m of the link's origin")
+        return vertices, np.asarray(tm.faces, dtype=np.int64)
 
     # -- visuals -----------------------------------------------------------------------------------
 

@@ -220,6 +220,11 @@ def both_wheels_fixed(root) -> None:
         joint(root, name).set("type", "fixed")
 
 
+def twice(kind: str, name: str):
+    """An edit adding a copy of <kind name=...> (the same name twice)."""
+    return lambda root: root.append(copy.deepcopy(root.find(f"{kind}[@name='{name}']")))
+
+
 def capsule_caster(root) -> None:
     link(root, "caster_wheel").find("collision/geometry/sphere").tag = "capsule"
 
@@ -230,7 +235,8 @@ BAD_INPUTS = {
     "does-not-parse": (lambda: diffbot_edited(capsule_caster),
                        r"link 'caster_wheel' <collision>: <geometry> needs one of .*got <capsule>"),
     "bad-number": (lambda: set_attr("link", "base_link", "inertial/mass", "value", "sixteen"),
-                   r"does not parse as URDF \(ValueError: could not convert string to float"),
+                   r"link 'base_link' <inertial> <mass value=\"sixteen\">: must be a number in "
+                   r"\[1e-06, 100000\] kg"),
     "no-wheels": (lambda: diffbot_edited(both_wheels_fixed),
                   r"no wheel joints found.*'caster_swivel_joint' \(continuous\)"),
     "wheel-without-collision": (lambda: without("link", "left_wheel", "collision"),
@@ -239,7 +245,8 @@ BAD_INPUTS = {
     "no-mass": (lambda: without("link", "left_wheel", "inertial/mass"),
                 r"link 'left_wheel' <inertial>: no <mass>"),
     "zero-mass": (lambda: set_attr("link", "base_link", "inertial/mass", "value", "0"),
-                  r"link 'base_link' <inertial> <mass value=\"0\">: must be > 0 kg"),
+                  r"link 'base_link' <inertial> <mass value=\"0\">: must be a number in "
+                  r"\[1e-06, 100000\] kg"),
     "no-inertia": (lambda: without("link", "left_wheel", "inertial/inertia"),
                    r"link 'left_wheel' <inertial>: no <inertia>"),
     "negative-inertia": (lambda: set_attr("link", "caster_wheel", "inertial/inertia", "ixx", "-3e-4"),
@@ -254,6 +261,29 @@ BAD_INPUTS = {
                     r"joint 'left_wheel_joint' <limit effort=\"0\">: must be > 0"),
     "no-effort": (lambda: without("joint", "left_wheel_joint", "limit"),
                   r"joint 'left_wheel_joint': no <limit effort=\.\.\.>"),
+    "nan-origin": (lambda: set_attr("joint", "base_joint", "origin", "xyz", "nan 0 0.12"),
+                   r"joint 'base_joint' <origin xyz=\"nan 0 0\.12\">: each value must be a "
+                   r"number in \[-100, 100\] m"),
+    "inf-axis": (lambda: set_attr("joint", "caster_wheel_joint", "axis", "xyz", "0 inf 0"),
+                 r"joint 'caster_wheel_joint' <axis xyz=\"0 inf 0\">: each value must be a number"),
+    "nan-inertia": (lambda: set_attr("link", "caster_fork", "inertial/inertia", "iyy", "nan"),
+                    r"link 'caster_fork' <inertial> <inertia iyy=\"nan\">: must be a number in"),
+    "huge-radius": (
+        lambda: set_attr("link", "left_wheel", "collision/geometry/cylinder", "radius", "1e300"),
+        r"link 'left_wheel' <collision> <cylinder radius=\"1e300\">: must be a number in "
+        r"\[1e-06, 100\] m"),
+    "huge-box": (lambda: set_attr("link", "base_link", "visual/geometry/box", "size", "0.5 1e9 0.1"),
+                 r"link 'base_link' <visual> <box size=\"0\.5 1e9 0\.1\">: each value must be"),
+    "huge-effort": (lambda: set_attr("joint", "right_wheel_joint", "limit", "effort", "1e300"),
+                    r"joint 'right_wheel_joint' <limit effort=\"1e300\">: must be a number in "
+                    r"\[0, 100000\] N m"),
+    "nan-damping": (lambda: set_attr("joint", "caster_swivel_joint", "dynamics", "damping", "nan"),
+                    r"joint 'caster_swivel_joint' <dynamics damping=\"nan\">: must be a number "
+                    r"in \[0, 100000\]"),
+    "duplicate-link": (lambda: diffbot_edited(twice("link", "base_footprint")),
+                       r"2 <link>s are named 'base_footprint'"),
+    "duplicate-joint": (lambda: diffbot_edited(twice("joint", "lidar_joint")),
+                        r"2 <joint>s are named 'lidar_joint'"),
     "radii-differ": (
         lambda: set_attr("link", "right_wheel", "collision/geometry/cylinder", "radius", "0.1"),
         r"the wheels' radii differ \('left_wheel_joint' 0\.12 m, 'right_wheel_joint' 0\.1 m\)"),
@@ -263,10 +293,11 @@ BAD_INPUTS = {
 @pytest.mark.parametrize("case", list(BAD_INPUTS))
 def test_bad_robot_is_a_one_line_exit_2_naming_the_element_and_writes_nothing(
         capsys, tmp_path, case):
-    """Every bad URDF the issue lists (not XML/URDF, no parse, no wheels, a wheel without
-    collision, missing or non-positive mass or inertia, a missing mesh, effort 0 or none),
-    and wheels of different radii, exits 2 with one stderr line naming the element, and
-    writes no recording."""
+    """Every bad URDF the issues list (not XML/URDF, no parse, no wheels, a wheel without
+    collision, missing or non-positive mass or inertia, a missing mesh, effort 0 or none; a
+    NaN/inf or out-of-range number in an origin, axis, inertia, geometry, limit or dynamics;
+    a link or joint name given twice), and wheels of different radii, exits 2 with one stderr
+    line naming the element (and attribute), and writes no recording."""
     make, pattern = BAD_INPUTS[case]
     path = write_variant(tmp_path / "in", make())
     out_dir = tmp_path / "out"
@@ -302,11 +333,16 @@ def test_a_radius_override_accepts_a_wheel_without_collision(cli_json, tmp_path)
      "rover.wheel_radius_m"),
     (["run", "rover-uphill", "--set", 'rover.wheels=["caster_swivel_joint"]', "--robot",
       str(DIFFBOT)], "rover.wheels: joint 'caster_swivel_joint' turns about"),
+    (["run", "rover-uphill", "--set", "rover.wheel_radius_m=1e300", "--robot", str(DIFFBOT)],
+     "rover.wheel_radius_m"),
+    (["run", "rover-uphill", "--set", 'rover.wheels=["left_wheel_joint","left_wheel_joint"]',
+      "--robot", str(DIFFBOT)], "rover.wheels: joint 'left_wheel_joint' is listed more than once"),
     (["run", "rover-uphill", "--robot", "no/such/robot.urdf"], "no such file"),
 ])
 def test_robot_options_out_of_place_exit_2(capsys, tmp_path, argv, field):
-    """--robot on a welding scenario, a wheel override on the MJCF rover, a negative radius,
-    a named wheel that does not roll along x, a missing file: one line, exit 2."""
+    """--robot on a welding scenario, a wheel override on the MJCF rover, a negative or a
+    huge radius, a named wheel that does not roll along x, a wheel named twice, a missing
+    file: one line, exit 2."""
     capsys.readouterr()
     assert main(argv + ["--no-rrd"]) == 2
     out, err = capsys.readouterr()
@@ -368,3 +404,22 @@ def test_a_robot_file_that_is_neither_urdf_nor_mjcf_is_a_one_line_exit_2(capsys,
     lines = err.strip().splitlines()
     assert out == "" and len(lines) == 1 and str(path) in lines[0]
     assert "not a usable MJCF or URDF file" in lines[0]
+
+
+@pytest.mark.filterwarnings("error")  # a numpy warning would be a second stderr line
+def test_a_collision_mesh_with_a_huge_vertex_is_a_one_line_exit_2(capsys, tmp_path):
+    """A collision mesh whose file has a vertex beyond MAX_LENGTH_M (1e300 m) exits 2 with one
+    line naming the mesh, when the model is built (no traceback, nothing run)."""
+    (tmp_path / "huge.obj").write_text("v 0 0 0\nv 1e300 0 0\nv 0 0.1 0\nv 0 0 0.1\n"
+                                       "f 1 2 3\nf 1 3 4\nf 1 4 2\nf 2 4 3\n")
+
+    def add_collision(root):
+        collision = ET.SubElement(link(root, "lidar_link"), "collision")
+        ET.SubElement(ET.SubElement(collision, "geometry"), "mesh", filename="huge.obj")
+
+    path = write_variant(tmp_path, diffbot_edited(add_collision))
+    assert main(["run", "rover-uphill", "--no-rrd", "--robot", str(path)]) == 2
+    out, err = capsys.readouterr()
+    lines = err.strip().splitlines()
+    assert out == "" and len(lines) == 1, err
+    assert "mesh 'huge.obj': its vertices (times the scale) must be finite" in lines[0]
