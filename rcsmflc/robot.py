@@ -159,6 +159,19 @@ class VisualMesh:
     colors: np.ndarray
 
 
+def mujoco_error(exc: ValueError) -> str:
+    """MuJoCo's compiler error as one line (it gives the error, then the element)."""
+    return "MuJoCo cannot compile it: " + "; ".join(str(exc).splitlines())
+
+
+def _check_compiles(label: str, root: mjcf.RootElement) -> None:
+    """RobotError, one line, if MuJoCo rejects the robot element (compiled on its own)."""
+    try:
+        mujoco.MjModel.from_xml_string(root.to_xml_string(), root.get_assets())
+    except ValueError as exc:
+        raise RobotError(f"{label}: {mujoco_error(exc)}") from None
+
+
 class MjcfRobot:
     """A robot already in MJCF (``models/rover.xml``): the file is the robot element."""
 
@@ -167,13 +180,15 @@ class MjcfRobot:
         if not self.path.is_file():
             raise RobotError(f"robot {self.path}: no such file")
         self.name = self.path.stem
-        # Parsed now, so a file that is not MJCF is bad input before anything runs.
+        # Parsed and compiled now, so a file that is not MJCF, or a robot MuJoCo rejects (a
+        # negative mass, say), is bad input before anything runs.
         try:
-            self.mjcf()
+            root = self.mjcf()
         except Exception as exc:  # lxml, dm_control and OS errors alike: all mean "not usable"
             first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
             raise RobotError(f"robot {self.path}: not a usable MJCF or URDF file (a URDF must "
                              f"end in {URDF_SUFFIX}): {first}") from None
+        _check_compiles(f"robot {self.path}", root)
 
     def mjcf(self) -> mjcf.RootElement:
         """A fresh robot element (build_world adds to it, so every build gets its own)."""
@@ -309,6 +324,7 @@ class UrdfRobot:
         with _quiet_yourdfpy():
             if not self.urdf.validate():  # what yourdfpy checks beyond the above
                 self._fail(f"invalid URDF: {self.urdf.errors[0]}")
+        _check_compiles(self._label, self.mjcf())  # what MuJoCo checks beyond that
 
     # -- checks -------------------------------------------------------------------------------
 

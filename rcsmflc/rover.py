@@ -30,6 +30,7 @@ as a digital controller does, and sample k of a run is the state at t = k dt.
 
 from __future__ import annotations
 
+import logging
 import math
 from pathlib import Path
 
@@ -37,7 +38,7 @@ import mujoco
 import numpy as np
 
 from rcsmflc.plant import Observation, PlantFault
-from rcsmflc.robot import MjcfRobot, UrdfRobot, load_robot
+from rcsmflc.robot import MjcfRobot, UrdfRobot, load_robot, mujoco_error
 from rcsmflc.terrain import DEFAULT_ROBOT_XML, GradeProfile, build_world
 
 #: chassis up-axis z-component below which the robot counts as flipped (60 deg of tilt)
@@ -52,11 +53,29 @@ RUNAWAY_SPEED_MPS = 50.0
 #: 2 ms): a robot takes longer than that to tip over, and a per-step read of both would cost
 #: about 3 % of the physics step
 _CHECK_EVERY = 64
+#: MuJoCo's instability warnings, each a plant fault: MuJoCo itself carries on (it zeroes a
+#: bad control, or resets the state unless auto-reset is off), so a run would go on with
+#: torques or a state that are not the controller's
 _WARNINGS = (
+    (mujoco.mjtWarning.mjWARN_BADCTRL, "NaN/inf or huge control (MuJoCo mjWARN_BADCTRL: it "
+                                       "zeroed the motors' torques)"),
     (mujoco.mjtWarning.mjWARN_BADQACC, "bad qacc (MuJoCo mjWARN_BADQACC: accelerations diverged)"),
     (mujoco.mjtWarning.mjWARN_BADQVEL, "NaN/inf or huge qvel (MuJoCo mjWARN_BADQVEL)"),
     (mujoco.mjtWarning.mjWARN_BADQPOS, "NaN/inf or huge qpos (MuJoCo mjWARN_BADQPOS)"),
 )
+
+
+class _UnstableWarnings(logging.Filter):
+    """Drops MuJoCo's "simulation is unstable" log lines: the plant raises a PlantFault that
+    names the same warning (the counters of ``_WARNINGS``), and the log line as well would be
+    a second, unasked-for line on stderr."""
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        return "The simulation is unstable" not in record.getMessage()
+
+
+# the mujoco bindings log C-level warnings through absl's Python logger
+logging.getLogger("absl").addFilter(_UnstableWarnings())
 
 
 def roll_pitch_from_quat(quat_wxyz) -> tuple[np.ndarray, np.ndarray]:
@@ -172,8 +191,12 @@ class RoverPlant:
         self.mjcf_root = build_world(profile, terrain_kind, seed, timestep_s, payload_kg,
                                      self.robot.mjcf(), roughness_m=roughness_m,
                                      friction=friction)
-        self.model = m = mujoco.MjModel.from_xml_string(
-            self.mjcf_root.to_xml_string(), assets=self.mjcf_root.get_assets())
+        label = f"robot {self.robot.path}"
+        try:
+            self.model = m = mujoco.MjModel.from_xml_string(
+                self.mjcf_root.to_xml_string(), assets=self.mjcf_root.get_assets())
+        except ValueError as exc:  # a URDF's robot (an MJCF's compiled when loaded), the world
+            raise ValueError(f"{label}: {mujoco_error(exc)}") from None
         self.data = mujoco.MjData(m)
 
         # -- physical parameters, from the compiled model --------------------------------
@@ -194,6 +217,15 @@ class RoverPlant:
         if len(radii) != 1:
             raise ValueError(f"robot: the wheels' contact spheres differ in radius: {sorted(radii)}")
         self.wheel_radius_m = radii.pop()
+        # Within MuJoCo's range of meaningful values, everything derived below (I_R = sum I /
+        # r^2, u_max = N tau / r) stays finite, and a torque beyond mjMAXVAL would be zeroed
+        # by MuJoCo at the first step (mjWARN_BADCTRL).  A URDF's numbers are in far narrower
+        # ranges already (rcsmflc.robot); an MJCF's are not checked before this.
+        for what, value, unit in (("wheel radius", self.wheel_radius_m, "m"),
+                                  ("motor torque limit", self.torque_limit_nm, "N m")):
+            if not mujoco.mjMINVAL <= value <= mujoco.mjMAXVAL:
+                raise ValueError(f"{label}: {what} {value:g} {unit} must be in "
+                                 f"[{mujoco.mjMINVAL:g}, {mujoco.mjMAXVAL:g}] (MuJoCo's range)")
         root_id = m.body(_PREFIX).id
         self.payload_kg = float(payload_kg)
         self.total_mass_kg = float(m.body_subtreemass[root_id])
@@ -261,8 +293,9 @@ class RoverPlant:
         ------
         PlantFault
             ``u`` is NaN/inf (it never reaches the motors), or the state went bad: a NaN or
-            runaway speed, MuJoCo's bad qacc/qvel/qpos warnings or the robot flipped
-            (both read every ``_CHECK_EVERY`` steps).  The message names step, time and cause.
+            runaway speed, MuJoCo's bad ctrl/qacc/qvel/qpos warnings or the robot flipped
+            (both read every ``_CHECK_EVERY`` steps, by :meth:`check_state`).  The message
+            names step, time and cause.
         """
         tau = u * self._r_over_n
         if tau - tau != 0.0:  # NaN or +-inf (inf - inf is NaN): must never reach data.ctrl
@@ -283,7 +316,7 @@ class RoverPlant:
         if not -RUNAWAY_SPEED_MPS < v < RUNAWAY_SPEED_MPS:  # also False for NaN
             self._fault(f"forward speed is {v:.4g} m/s; {self._warning_cause()}")
         if k % _CHECK_EVERY == 0:
-            self._check_state()
+            self.check_state()
         obs = self._obs
         obs.y_true = v
         obs.position_m = sensors[self._adr_pos]
@@ -393,8 +426,12 @@ class RoverPlant:
         self._warn_counts = counts
         return "; ".join(causes) or "the state became invalid"
 
-    def _check_state(self) -> None:
-        """PlantFault if MuJoCo warned since the last check or the robot has flipped."""
+    def check_state(self) -> None:
+        """PlantFault if MuJoCo warned since the last check or the robot has flipped.
+
+        :meth:`step` calls it every ``_CHECK_EVERY`` steps; a run calls it once more at its
+        end, so that no warning of its last steps goes unreported.
+        """
         if self._warning_counts() != self._warn_counts:
             self._fault(self._warning_cause())
         up_z = self._xmat.item(self._up_z_index)

@@ -154,6 +154,8 @@ def run_rover(scn: Scenario, progress=None, *, partial: bool = False,
                     if progress is not None and len(pose_k) % PROGRESS_EVERY_POSES == 0:
                         progress(x / x_end)
                 k += 1
+            # the plant reads MuJoCo's warnings and the tilt every few steps: the last ones too
+            plant.check_state()
         except STOPS as exc:
             if not partial:
                 raise

@@ -409,7 +409,7 @@ def test_a_robot_file_that_is_neither_urdf_nor_mjcf_is_a_one_line_exit_2(capsys,
 @pytest.mark.filterwarnings("error")  # a numpy warning would be a second stderr line
 def test_a_collision_mesh_with_a_huge_vertex_is_a_one_line_exit_2(capsys, tmp_path):
     """A collision mesh whose file has a vertex beyond MAX_LENGTH_M (1e300 m) exits 2 with one
-    line naming the mesh, when the model is built (no traceback, nothing run)."""
+    line naming the mesh (no traceback, nothing run)."""
     (tmp_path / "huge.obj").write_text("v 0 0 0\nv 1e300 0 0\nv 0 0.1 0\nv 0 0 0.1\n"
                                        "f 1 2 3\nf 1 3 4\nf 1 4 2\nf 2 4 3\n")
 
@@ -423,3 +423,41 @@ def test_a_collision_mesh_with_a_huge_vertex_is_a_one_line_exit_2(capsys, tmp_pa
     lines = err.strip().splitlines()
     assert out == "" and len(lines) == 1, err
     assert "mesh 'huge.obj': its vertices (times the scale) must be finite" in lines[0]
+
+
+# -- MuJoCo's own fault reports and limits -------------------------------------------------------------
+def test_a_mujoco_bad_control_warning_is_a_plant_fault_at_the_next_check():
+    """A control MuJoCo flags as bad (mjWARN_BADCTRL: it zeroes the motors and carries on)
+    is a PlantFault at the plant's next state check, naming the warning."""
+    from rcsmflc.plant import PlantFault
+
+    plant = RoverPlant(FLAT, robot=DIFFBOT)
+    plant.data.ctrl[:] = np.nan  # what step() never writes: MuJoCo's own check must see it
+    mujoco.mj_step(plant.model, plant.data)
+    with pytest.raises(PlantFault, match=r"mjWARN_BADCTRL"):
+        plant.check_state()
+
+
+def test_an_mjcf_motor_beyond_mujocos_range_is_a_one_line_exit_2(capsys, tmp_path):
+    """An MJCF rover whose motors' ctrlrange is +-1e300 N m (MuJoCo zeroes controls beyond
+    mjMAXVAL = 1e10) exits 2 with one line naming the file and the torque limit."""
+    path = tmp_path / "huge.xml"
+    path.write_text(re.sub(r'(ctrl|force)range="[^"]*"', r'\1range="-1e300 1e300"',
+                           ROVER_XML.read_text()))
+    assert main(["run", "rover-uphill", "--no-rrd", "--robot", str(path)]) == 2
+    out, err = capsys.readouterr()
+    lines = err.strip().splitlines()
+    assert out == "" and len(lines) == 1, err
+    assert str(path) in lines[0] and "motor torque limit 1e+300 N m must be in" in lines[0]
+
+
+def test_an_mjcf_robot_mujoco_rejects_is_a_one_line_exit_2(capsys, tmp_path):
+    """An MJCF rover MuJoCo will not compile (a negative wheel mass) exits 2 with one line
+    holding MuJoCo's error and the element it names."""
+    path = tmp_path / "negative.xml"
+    path.write_text(ROVER_XML.read_text().replace('mass="0" friction', 'mass="-5" friction', 1))
+    assert main(["run", "rover-uphill", "--no-rrd", "--robot", str(path)]) == 2
+    out, err = capsys.readouterr()
+    lines = err.strip().splitlines()
+    assert out == "" and len(lines) == 1, err
+    assert f"robot {path}: MuJoCo cannot compile it:" in lines[0] and "'wheel_fl'" in lines[0]
