@@ -37,7 +37,9 @@ is wrong, the scenario says (``rover.wheels``: the wheel joints' names; ``rover.
 the radius, for wheels with a mesh collision or none).
 
 Bad input raises :class:`RobotError` (a ValueError; exit status 2 on the command line) naming
-the file and the element, before anything is built.
+the file and the element, before anything is built: among others every number of a link or a
+joint outside its physical range (``_NUMBERS``: NaN and inf never pass), a link or joint name
+given twice, and a robot MuJoCo will not compile (its error joined into one line).
 """
 
 from __future__ import annotations
@@ -279,9 +281,12 @@ class UrdfRobot:
     Raises
     ------
     RobotError
-        For a file that is not URDF or does not parse, no wheel joints, a wheel without a
-        radius, a missing or non-positive mass or inertia, a mesh file not found, an effort
-        limit that is missing or not positive.
+        For a file that is not URDF or does not parse, a link or joint name given twice, a
+        number out of its range (``_NUMBERS``: origins, axes, geometry, masses, inertias,
+        limits, dynamics), no wheel joints, a wheel without a radius, a missing mass or
+        inertia or one that is not positive definite, a mesh file not found or with vertices
+        out of range, a wheel's effort limit missing or 0, a wheel named twice in
+        ``rover.wheels``, a robot MuJoCo rejects.
     """
 
     def __init__(self, path: str | Path, wheel_radius_m: float = 0.0,
