@@ -9,6 +9,7 @@ folder and run the real command line in-process; the paper-case runs are shorten
 from __future__ import annotations
 
 import copy
+import logging
 import re
 import shutil
 import subprocess
@@ -436,6 +437,17 @@ def test_a_mujoco_bad_control_warning_is_a_plant_fault_at_the_next_check():
     mujoco.mj_step(plant.model, plant.data)
     with pytest.raises(PlantFault, match=r"mjWARN_BADCTRL"):
         plant.check_state()
+
+
+def test_mujocos_unstable_log_line_is_dropped(caplog):
+    """MuJoCo's own "simulation is unstable" log line (a second stderr line next to the
+    PlantFault that names the same warning) is not logged."""
+    plant = RoverPlant(FLAT, robot=DIFFBOT)
+    plant.data.ctrl[:] = np.nan
+    with caplog.at_level(logging.DEBUG):
+        mujoco.mj_step(plant.model, plant.data)
+    assert plant.data.warning[mujoco.mjtWarning.mjWARN_BADCTRL].number == 1
+    assert not [r for r in caplog.records if "unstable" in r.getMessage()]
 
 
 def test_an_mjcf_motor_beyond_mujocos_range_is_a_one_line_exit_2(capsys, tmp_path):
