@@ -29,14 +29,37 @@ def _type_name(tp: Any) -> str:
     return str(tp).replace("typing.", "")
 
 
+#: the largest integer a float holds exactly: a float beyond it (1e300) is no integer anyone
+#: meant, and every integer parameter's range ends far below it
+MAX_EXACT_INT = 2**53
+#: longest text of a value in a message (a message is one short line)
+MAX_SHOWN_CHARS = 40
+
+
+def show(value: Any) -> str:
+    """``value`` as a message shows it: numbers with %g (1e+300, not 301 digits), anything
+    else as its repr cut to :data:`MAX_SHOWN_CHARS`."""
+    if isinstance(value, float) or (isinstance(value, int) and not isinstance(value, bool)):
+        if isinstance(value, int) and abs(value) < 10**15:
+            return str(value)
+        try:
+            return f"{value:g}"
+        except OverflowError:  # an int too large for a float
+            return f"a {len(str(abs(value)))}-digit integer"
+    text = repr(value)
+    return text if len(text) <= MAX_SHOWN_CHARS else text[:MAX_SHOWN_CHARS - 3] + "..."
+
+
 def _convert(value: Any, tp: Any, where: str) -> Any:
     origin = typing.get_origin(tp)
     args = typing.get_args(tp)
     if origin is typing.Literal:
-        if value not in args:
-            allowed = ", ".join(repr(a) for a in args)
-            raise ConfigError(f"{where}: {value!r} is not allowed (allowed: {allowed})")
-        return value
+        # true == 1 in Python: a bool matches only a bool choice, a number only a number
+        for a in args:
+            if value == a and isinstance(value, bool) == isinstance(a, bool):
+                return a
+        allowed = ", ".join(repr(a) for a in args)
+        raise ConfigError(f"{where}: {show(value)} is not allowed (allowed: {allowed})")
     if origin in (typing.Union, types.UnionType):
         if value is None and type(None) in args:
             return None
@@ -48,38 +71,40 @@ def _convert(value: Any, tp: Any, where: str) -> Any:
                 return _convert(value, arg, where)
             except ConfigError as exc:
                 errors.append(str(exc))
-        raise ConfigError(errors[0] if errors else f"{where}: bad value {value!r}")
+        raise ConfigError(errors[0] if errors else f"{where}: bad value {show(value)}")
     if origin in (list, tuple):
         if not isinstance(value, (list, tuple)):
-            raise ConfigError(f"{where}: expected a list, got {value!r}")
+            raise ConfigError(f"{where}: expected a list, got {show(value)}")
         item_tp = args[0] if args else Any
         return [_convert(v, item_tp, f"{where}[{i}]") for i, v in enumerate(value)]
     if dataclasses.is_dataclass(tp):
         if isinstance(value, tp):
             return value
-        if not isinstance(value, Mapping):
-            raise ConfigError(f"{where}: expected a table, got {value!r}")
         return build(tp, value, where)
     if tp is float:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise ConfigError(f"{where}: expected a number, got {value!r}")
-        value = float(value)
+            raise ConfigError(f"{where}: expected a number, got {show(value)}")
+        try:
+            value = float(value)
+        except OverflowError:  # an int too large for a float
+            value = math.inf
         if not math.isfinite(value):
-            raise ConfigError(f"{where}: must be finite, got {value}")
+            raise ConfigError(f"{where}: must be finite, got {show(value)}")
         return value
     if tp is int:
         if isinstance(value, bool) or not isinstance(value, int):
-            if isinstance(value, float) and value.is_integer():
+            # 5.0 from `--set` or TOML is 5; 1e300 is a float, not an integer anyone counts to
+            if isinstance(value, float) and value.is_integer() and abs(value) <= MAX_EXACT_INT:
                 return int(value)
-            raise ConfigError(f"{where}: expected an integer, got {value!r}")
+            raise ConfigError(f"{where}: expected an integer, got {show(value)}")
         return value
     if tp is bool:
         if not isinstance(value, bool):
-            raise ConfigError(f"{where}: expected true or false, got {value!r}")
+            raise ConfigError(f"{where}: expected true or false, got {show(value)}")
         return value
     if tp is str:
         if not isinstance(value, str):
-            raise ConfigError(f"{where}: expected a string, got {value!r}")
+            raise ConfigError(f"{where}: expected a string, got {show(value)}")
         return value
     if tp is Any or tp is dict:
         return value
@@ -92,8 +117,12 @@ def build(cls: type[T], mapping: Mapping[str, Any] | None, where: str = "") -> T
     Raises
     ------
     ConfigError
-        On an unknown key, a wrong type, a non-finite number or a failed ``validate()``.
+        On a ``mapping`` that is not a table, an unknown key, a wrong type, a non-finite
+        number or a failed ``validate()``.
     """
+    if mapping is not None and not isinstance(mapping, Mapping):
+        # e.g. `--set controller.pid=5`: a section given as a value
+        raise ConfigError(f"{where or 'scenario'}: expected a table, got {show(mapping)}")
     mapping = dict(mapping or {})
     hints = typing.get_type_hints(cls)
     fields = {f.name: f for f in dataclasses.fields(cls) if f.init}
