@@ -19,9 +19,9 @@ import math
 from dataclasses import dataclass
 from typing import Literal
 
-from .config import require
+from .config import require, show
 from .controller import Controller, register
-from .fuzzy import infer_table, membership_degrees
+from .fuzzy import MAX_SUBSETS, infer_table, membership_degrees
 
 
 class Differentiator:
@@ -138,7 +138,8 @@ class SMCParams:
         require(self.k_gain >= 0, "k_gain", "must be >= 0")
         require(self.b_hat != 0, "b_hat", "must be non-zero")
         require(self.epsilon > 0, "epsilon", "must be > 0")
-        require(self.n_subsets >= 2, "n_subsets", f"must be >= 2, got {self.n_subsets}")
+        require(2 <= self.n_subsets <= MAX_SUBSETS, "n_subsets",
+                f"must be in [2, {MAX_SUBSETS}], got {show(self.n_subsets)}")
         require(self.e_max > 0, "e_max", "must be > 0")
         require(self.edot_max > 0, "edot_max", "must be > 0")
         require(self.derivative_filter_s >= 0, "derivative_filter_s", "must be >= 0")
@@ -263,6 +264,11 @@ class SMFLC(_SlidingBase):
 
 
 # -- iterative learning control ---------------------------------------------------------------
+#: most learning trials: the paper's ILC converges in about 10; the run's step cap
+#: (rcsmflc.scenario.MAX_STEPS) bounds trials x samples as well
+MAX_TRIALS = 1000
+
+
 @dataclass
 class ILCParams:
     """Learning gains of eq. (47) (``q1 = 0``) or eq. (48), and the number of trials."""
@@ -273,7 +279,8 @@ class ILCParams:
     derivative_filter_s: float = 0.0
 
     def validate(self) -> None:
-        require(self.trials >= 1, "trials", f"must be >= 1, got {self.trials}")
+        require(1 <= self.trials <= MAX_TRIALS, "trials",
+                f"must be in [1, {MAX_TRIALS}], got {show(self.trials)}")
 
 
 @register

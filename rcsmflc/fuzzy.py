@@ -23,6 +23,9 @@ from typing import Literal
 
 Shape = Literal["triangular", "gaussian"]
 SHAPES = ("triangular", "gaussian")
+#: most subsets a controller's partition may have: the paper uses 7, fuzzy controllers rarely
+#: more than 15; the diagonal FLC's rule table is n x n (1e4 entries at 100, GBs at 1e7)
+MAX_SUBSETS = 100
 
 
 def triangular(x: float, left: float, centre: float, right: float) -> float:

@@ -54,9 +54,9 @@ import math
 from dataclasses import dataclass
 from typing import Literal
 
-from .config import require
+from .config import require, show
 from .controller import Controller, register
-from .fuzzy import infer_shift
+from .fuzzy import MAX_SUBSETS, infer_shift
 
 
 def next_mode(mode: int, s_sign: int) -> int:
@@ -127,7 +127,8 @@ class RCParams:
     min_delta_frac: float = 1e-4
 
     def validate(self) -> None:
-        require(self.n_subsets >= 2, "n_subsets", f"must be >= 2, got {self.n_subsets}")
+        require(2 <= self.n_subsets <= MAX_SUBSETS, "n_subsets",
+                f"must be in [2, {MAX_SUBSETS}], got {show(self.n_subsets)}")
         require(self.sigma_factor > 0, "sigma_factor", "must be > 0")
         if self.universe_lo is not None and self.universe_hi is not None:
             require(self.universe_lo < self.universe_hi, "universe_lo",
