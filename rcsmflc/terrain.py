@@ -249,10 +249,11 @@ def rolling_profile(
     GradeProfile
         Its segments are the metric phases of a rolling scenario.
     """
+    # named as a scenario sets them (terrain.rolling_*), the one way a user reaches them
     if not (math.isfinite(length_m) and length_m > 0.0):
-        raise ValueError(f"terrain.length_m = {length_m} must be > 0")
+        raise ValueError(f"terrain.rolling_length_m = {length_m:g} must be > 0")
     if not (math.isfinite(max_grade) and max_grade >= 0.0):
-        raise ValueError(f"terrain.max_grade = {max_grade} must be >= 0")
+        raise ValueError(f"terrain.rolling_max_grade = {max_grade:g} must be >= 0")
     if not (0.0 < min_segment_m <= max_segment_m):
         raise ValueError(
             f"terrain.min_segment_m = {min_segment_m} must be > 0 and <= terrain.max_segment_m"
