@@ -38,7 +38,9 @@ MAX_SHOWN_CHARS = 40
 
 def show(value: Any) -> str:
     """``value`` as a message shows it: numbers with %g (1e+300, not 301 digits), anything
-    else as its repr cut to :data:`MAX_SHOWN_CHARS`."""
+    else as its repr cut to :data:`MAX_SHOWN_CHARS` (booleans as TOML spells them)."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
     if isinstance(value, float) or (isinstance(value, int) and not isinstance(value, bool)):
         if isinstance(value, int) and abs(value) < 10**15:
             return str(value)

@@ -26,7 +26,7 @@ from . import controller as controllers
 from .config import ConfigError, to_dict
 from .metrics import PhaseSpan, phase_metrics
 from .plant import PlantFault
-from .scenario import Scenario
+from .scenario import Scenario, controller_where
 from .welding import WeldingPlant
 
 
@@ -81,8 +81,7 @@ def welding_reference(scn: Scenario) -> tuple[np.ndarray, list[tuple[str, int, i
     phases = []
     prev = scn.welding.y0
     k = 0
-    for i, ph in enumerate(scn.phases):
-        n = max(1, round(ph.duration_s / dt))
+    for i, (ph, n) in enumerate(zip(scn.phases, scn.phase_samples())):
         start = prev if ph.start is None else ph.start
         values.append(start + (ph.end - start) * np.arange(1, n + 1) / n)
         phases.append((ph.name or f"phase-{i}", k, k + n))
@@ -148,7 +147,7 @@ def _run_welding(scn: Scenario, progress=None, partial: bool = False) -> RunResu
     ref, phases, dt = welding_reference(scn)
     plant = WeldingPlant(dt, w.u_min, w.u_max, w.y0, w.noise_std)
     ctl = controllers.make(scn.controller_name, scn.controller_params(), dt, w.u_min, w.u_max,
-                           _where(scn))
+                           controller_where(scn.controller_name))
     # A piecewise set-point: its rate is that of the segment, not a smeared gradient.
     rate = np.diff(np.concatenate([[w.y0], ref])) / dt
     for _, a, b in phases:
@@ -190,11 +189,6 @@ def _run_welding(scn: Scenario, progress=None, partial: bool = False) -> RunResu
         return RunResult(summary, trace, scn, summary["stopped"],
                          interrupted=isinstance(stop, KeyboardInterrupt))
     return RunResult(summary, trace, scn)
-
-
-def _where(scn: Scenario) -> str:
-    name = scn.controller_name
-    return "controller" if name in ("rcsmflc", "rcsmflc-faithful") else f"controller.{name}"
 
 
 def _band(scn: Scenario, y_d: np.ndarray) -> float:

@@ -27,12 +27,55 @@ from pathlib import Path
 from typing import Any, Literal
 
 from . import controller as controllers
-from .config import ConfigError, build, require
+from .config import ConfigError, build, require, show
 from .rc_smflc import RCParams
 
 ROOT = Path(__file__).resolve().parent.parent
 SCENARIO_DIR = ROOT / "scenarios"
 RC_FAMILY = ("rcsmflc", "rcsmflc-faithful")
+
+# -- bounds: what a user of a welding cell or a ground rover can mean --------------------------
+#: simulated steps per run (welding samples x ILC trials; rover physics steps up to the run's
+#: time limit): the largest shipped scenario takes 61,500 (rover, time limit 123 s at 2 ms),
+#: welding at most 25,000 (ILC, 10 trials of 2,500), the paper's figures 1,000-2,000 samples a
+#: phase.  A million rover steps is ~20 s and ~250 MB of samples; more is a typo, not a study.
+MAX_STEPS = 1_000_000
+#: seed range, that of a 32-bit seed (every tool and language takes one)
+MAX_SEED = 2**32 - 1
+#: welding sample period, s: a microsecond (far finer than any torch controller) to a minute
+SAMPLE_PERIOD_RANGE_S = (1e-6, 60.0)
+#: torch power limits, kW: a welding arc is tens of kW; 1000 kW keeps u finite and y
+#: (DC gain 29.7 K/s per kW) within ~3e4 K/s
+MAX_ABS_POWER_KW = 1000.0
+#: cooling rates (set-points, initial output, noise), K/s: real ones are at most hundreds
+MAX_ABS_RATE_K_PER_S = 1e4
+#: rover physics timestep, s: MuJoCo's default is 2 ms (the shipped scenarios); 10 ms still
+#: tracks within 0.11 m/s, 0.2 s lets the rover fly off the terrain (max |e| 47 m/s); 0.1 ms
+#: is 20x finer than needed
+TIMESTEP_RANGE_S = (1e-4, 0.01)
+#: total terrain length, m: the shipped profiles are 230-300 m, the longest test drives 3 km.
+#: The ground is built before the run: at 5 km 4 s and 270 MB (boxes), 9 s and 670 MB
+#: (heightfield with roughness); at 10 km twice that, and 1e9 m never finished
+MAX_TERRAIN_M = 5_000.0
+#: grade of a segment, dz/dx: 1 = 45 degrees, beyond any wheeled rover (the default one
+#: climbs about 0.6); a steeper one is refused before the run by the motors' force check
+MAX_ABS_GRADE = 1.0
+#: a rolling profile's grade bound: half the segments' bound, so its random segments (which
+#: the user never wrote) stay within what the default rover climbs empty
+MAX_ROLLING_GRADE = 0.5
+#: heightfield roughness (std), m: bumps beyond half a metre are boulders, not roughness
+MAX_ROUGHNESS_M = 0.5
+#: desired speed, m/s: 180 km/h is beyond any rover
+MAX_SPEED_MPS = 50.0
+#: payload, kg: a ton is beyond any rover this models (the default one weighs ~20 kg)
+MAX_PAYLOAD_KG = 1000.0
+#: wheel radius override, m
+MAX_WHEEL_RADIUS_M = 5.0
+
+
+def _within(value: float, lo: float, hi: float, field: str, unit: str = "") -> None:
+    """Require ``lo <= value <= hi``; the message states the range (units included)."""
+    require(lo <= value <= hi, field, f"must be in [{show(lo)}, {show(hi)}]{unit}, got {show(value)}")
 
 
 @dataclass
@@ -46,9 +89,13 @@ class WeldingSection:
     noise_std: float = 0.0
 
     def validate(self) -> None:
-        require(self.sample_period_s > 0, "sample_period_s", f"must be > 0, got {self.sample_period_s}")
-        require(self.u_min < self.u_max, "u_min", f"must be < u_max, got {self.u_min} >= {self.u_max}")
-        require(self.noise_std >= 0, "noise_std", "must be >= 0")
+        _within(self.sample_period_s, *SAMPLE_PERIOD_RANGE_S, "sample_period_s", " s")
+        _within(self.u_min, -MAX_ABS_POWER_KW, MAX_ABS_POWER_KW, "u_min", " kW")
+        _within(self.u_max, -MAX_ABS_POWER_KW, MAX_ABS_POWER_KW, "u_max", " kW")
+        require(self.u_min < self.u_max, "u_min",
+                f"must be < u_max, got {show(self.u_min)} >= {show(self.u_max)}")
+        _within(self.y0, -MAX_ABS_RATE_K_PER_S, MAX_ABS_RATE_K_PER_S, "y0", " K/s")
+        _within(self.noise_std, 0.0, MAX_ABS_RATE_K_PER_S, "noise_std", " K/s")
 
 
 @dataclass
@@ -61,7 +108,11 @@ class Phase:
     start: float | None = None
 
     def validate(self) -> None:
-        require(self.duration_s > 0, "duration_s", f"must be > 0, got {self.duration_s}")
+        # the upper bound is the run's step cap (Scenario.validate: it needs the sample period)
+        require(self.duration_s > 0, "duration_s", f"must be > 0, got {show(self.duration_s)}")
+        _within(self.end, -MAX_ABS_RATE_K_PER_S, MAX_ABS_RATE_K_PER_S, "end", " K/s")
+        if self.start is not None:
+            _within(self.start, -MAX_ABS_RATE_K_PER_S, MAX_ABS_RATE_K_PER_S, "start", " K/s")
 
 
 @dataclass
@@ -73,7 +124,9 @@ class Segment:
     name: str = ""
 
     def validate(self) -> None:
-        require(self.length_m > 0, "length_m", f"must be > 0, got {self.length_m}")
+        require(0 < self.length_m <= MAX_TERRAIN_M, "length_m",
+                f"must be in (0, {show(MAX_TERRAIN_M)}] m, got {show(self.length_m)}")
+        _within(self.grade, -MAX_ABS_GRADE, MAX_ABS_GRADE, "grade", " (dz/dx; 1 = 45 degrees)")
 
 
 @dataclass
@@ -91,8 +144,21 @@ class TerrainSection:
     def validate(self) -> None:
         require(self.transition_m >= 0, "transition_m", "must be >= 0")
         require(self.rolling or len(self.segments) > 0, "segments", "must list at least one segment")
-        require(self.rolling_length_m > 0, "rolling_length_m", "must be > 0")
-        require(self.roughness_m >= 0, "roughness_m", "must be >= 0")
+        if self.rolling:
+            require(0 < self.rolling_length_m <= MAX_TERRAIN_M, "rolling_length_m",
+                    f"must be in (0, {show(MAX_TERRAIN_M)}] m, got {show(self.rolling_length_m)}")
+            _within(self.rolling_max_grade, 0.0, MAX_ROLLING_GRADE, "rolling_max_grade",
+                    " (dz/dx)")
+        else:
+            total_m = sum(s.length_m for s in self.segments)
+            require(total_m <= MAX_TERRAIN_M, "segments",
+                    f"add up to {show(total_m)} m, more than {show(MAX_TERRAIN_M)} m")
+        _within(self.roughness_m, 0.0, MAX_ROUGHNESS_M, "roughness_m", " m")
+
+    @property
+    def length_m(self) -> float:
+        """The profile's length: the segments', or the rolling profile's requested length."""
+        return self.rolling_length_m if self.rolling else sum(s.length_m for s in self.segments)
 
 
 @dataclass
@@ -103,8 +169,10 @@ class SpeedSection:
     ramp_s: float = 3.0
 
     def validate(self) -> None:
-        require(self.target_mps > 0, "target_mps", "must be > 0")
-        require(self.ramp_s > 0, "ramp_s", f"must be > 0, got {self.ramp_s}")
+        require(0 < self.target_mps <= MAX_SPEED_MPS, "target_mps",
+                f"must be in (0, {show(MAX_SPEED_MPS)}] m/s, got {show(self.target_mps)}")
+        # the upper bound is the run's step cap (Scenario.validate)
+        require(self.ramp_s > 0, "ramp_s", f"must be > 0, got {show(self.ramp_s)}")
 
 
 @dataclass
@@ -121,10 +189,16 @@ class RoverSection:
     max_duration_s: float = 0.0
 
     def validate(self) -> None:
-        require(self.timestep_s > 0, "timestep_s", f"must be > 0, got {self.timestep_s}")
-        require(self.payload_kg >= 0, "payload_kg", f"must be >= 0, got {self.payload_kg}")
+        _within(self.timestep_s, *TIMESTEP_RANGE_S, "timestep_s", " s")
+        _within(self.payload_kg, 0.0, MAX_PAYLOAD_KG, "payload_kg", " kg")
+        # the upper bound is the run's step cap (Scenario.validate)
         require(self.max_duration_s >= 0, "max_duration_s", "must be >= 0 (0 = from the profile)")
-        require(self.wheel_radius_m >= 0, "wheel_radius_m", "must be >= 0 (0 = from the URDF)")
+        _within(self.wheel_radius_m, 0.0, MAX_WHEEL_RADIUS_M, "wheel_radius_m",
+                " m (0 = from the URDF)")
+        # whether each names a wheel joint is the robot's to check (rcsmflc.robot); a joint
+        # listed twice would be driven twice
+        dup = sorted({w for w in self.wheels if self.wheels.count(w) > 1})
+        require(not dup, "wheels", f"lists {', '.join(map(repr, dup))} more than once")
 
 
 @dataclass
@@ -185,9 +259,49 @@ class Scenario:
     metrics: MetricsSection = field(default_factory=MetricsSection)
 
     def validate(self) -> None:
+        require(0 <= self.seed <= MAX_SEED, "seed", f"must be in [0, {MAX_SEED}], got {show(self.seed)}")
         if self.plant == "welding":
             require(len(self.phases) > 0, "phases", "must list at least one phase")
         _check_controller(self.controller)
+        self._check_steps()
+
+    def _check_steps(self) -> None:
+        """At most :data:`MAX_STEPS` simulated steps, so no accepted input runs for hours
+        or fills the memory (checked in floats: 1e300 / 1e-6 is inf, not an overflow)."""
+        if self.plant == "welding":
+            dt = self.welding.sample_period_s
+            for i, ph in enumerate(self.phases):
+                require(ph.duration_s / dt <= MAX_STEPS, f"phases[{i}].duration_s",
+                        f"= {show(ph.duration_s)} s is {show(ph.duration_s / dt)} samples of "
+                        f"welding.sample_period_s = {show(dt)} s, more than {show(MAX_STEPS)}")
+            params = build(controllers.get(self.controller_name).Params, self.controller_params(),
+                           controller_where(self.controller_name))
+            trials = getattr(params, "trials", 1)  # iterative learning repeats the run
+            steps = sum(self.phase_samples()) * trials
+            field, what = ("phases", "duration_s / welding.sample_period_s")
+            if trials > 1:
+                what += f" x controller.{self.controller_name}.trials = {trials}"
+        else:
+            dt = self.rover.timestep_s
+            steps = self.rover_time_limit_s(self.terrain.length_m) / dt
+            field = "rover.max_duration_s" if self.rover.max_duration_s else "terrain"
+            what = ("rover.max_duration_s / rover.timestep_s" if self.rover.max_duration_s else
+                    "the run's time limit (speed.ramp_s + 2 x length / speed.target_mps + 10 s) "
+                    "/ rover.timestep_s")
+        require(steps <= MAX_STEPS, field,
+                f"makes {show(float(steps))} steps ({what}), more than {show(MAX_STEPS)}")
+
+    def phase_samples(self) -> list[int]:
+        """Samples of each welding phase (at least one)."""
+        dt = self.welding.sample_period_s
+        return [max(1, round(ph.duration_s / dt)) for ph in self.phases]
+
+    def rover_time_limit_s(self, length_m: float) -> float:
+        """Simulated time after which a rover run stops if the rover has not yet driven
+        ``length_m``: ``rover.max_duration_s``, or (0) twice the time at the target speed
+        plus the ramp and 10 s."""
+        sp = self.speed
+        return self.rover.max_duration_s or (sp.ramp_s + 2.0 * length_m / sp.target_mps + 10.0)
 
     @property
     def controller_name(self) -> str:
@@ -203,6 +317,12 @@ class Scenario:
 
 def _rc_keys() -> set[str]:
     return set(RCParams.__dataclass_fields__)
+
+
+def controller_where(name: str) -> str:
+    """Where controller ``name``'s parameters are: ``[controller]`` itself for the RC-SMFLC
+    laws, their own sub-table for the others."""
+    return "controller" if name in RC_FAMILY else f"controller.{name}"
 
 
 def _check_controller(section: dict) -> None:

@@ -39,6 +39,10 @@ RERUN = Path(sys.executable).parent / "rerun"
 ROVER_SHORT = ["terrain.segments.0.length_m=8", "terrain.segments.1.length_m=8",
                "terrain.segments.2.length_m=8"]
 WELD_SHORT = ["phases.0.duration_s=3"]
+#: a rover run that faults: over a sharp 60 % drop at 15 m/s the rover flips (~2300 steps);
+#: a physics step far too long (rover.timestep_s=0.2) did this before timesteps were bounded
+FLIP = ["--set", "terrain.transition_m=0", "--set", "terrain.segments.1.grade=-0.6",
+        "--set", "speed.target_mps=15", "--set", "speed.ramp_s=1"]
 #: every .rrd a test wrote, for the ``rerun rrd verify`` test at the end
 WRITTEN: list[Path] = []
 
@@ -375,7 +379,7 @@ def test_bad_rrd_path_exits_2_before_anything_runs(capsys, tmp_path, kind):
               "unwritable": Path("/proc/rcsmflc-test.rrd")}[kind]
     before = sorted(tmp_path.rglob("*"))
     capsys.readouterr()
-    rc = main(["run", "rover-uphill", "--set", "rover.timestep_s=0.2", "--rrd", str(target),
+    rc = main(["run", "rover-uphill", *FLIP, "--rrd", str(target),
                "--json"])
     out, err = capsys.readouterr()
     assert rc == 2, err
@@ -385,11 +389,11 @@ def test_bad_rrd_path_exits_2_before_anything_runs(capsys, tmp_path, kind):
 
 # -- faults: a failed run, an interrupted run, a failed write ------------------------------------
 def test_failed_run_exits_1_and_records_what_ran(capsys, tmp_path):
-    """A run that faults (physics step far too long) exits 1, says where the recording is,
+    """A run that faults (the rover flips over a sharp drop) exits 1, says where the recording is,
     and the file holds the steps up to the fault and the reason as an error event."""
     path = tmp_path / "fault.rrd"
     capsys.readouterr()
-    assert main(["run", "rover-uphill", "--set", "rover.timestep_s=0.2", "--rrd", str(path),
+    assert main(["run", "rover-uphill", *FLIP, "--rrd", str(path),
                  "--json"]) == 1
     err = capsys.readouterr().err
     assert "what ran so far" in err and str(path) in err
@@ -487,7 +491,7 @@ def test_compare_with_a_failing_controller_exits_1_and_says_which(capsys, tmp_pa
     saying why, writes the recording (with what ran), and exits 1 naming the controller."""
     path = tmp_path / "c.rrd"
     capsys.readouterr()
-    rc = main(["compare", "rover-uphill", "--set", "rover.timestep_s=0.2", "--controllers",
+    rc = main(["compare", "rover-uphill", *FLIP, "--controllers",
                "pid,none", "--rrd", str(path)])
     out, err = capsys.readouterr()
     assert rc == 1

@@ -20,6 +20,10 @@ from rcsmflc.runner import run
 
 SHORT = ["terrain.segments.0.length_m=20", "terrain.segments.1.length_m=45",
          "terrain.segments.2.length_m=45"]
+#: a rover run that faults: over a sharp 60 % drop at 15 m/s the rover flips (~2300 steps);
+#: a physics step far too long (rover.timestep_s=0.2) did this before timesteps were bounded
+FLIP = ["--set", "terrain.transition_m=0", "--set", "terrain.segments.1.grade=-0.6",
+        "--set", "speed.target_mps=15", "--set", "speed.ramp_s=1"]
 
 
 def run_json(capsys, name: str, sets: list[str]) -> dict:
@@ -125,9 +129,9 @@ def test_infeasible_grade_message_says_by_how_much(capsys):
 
 
 def test_physics_divergence_exits_1_naming_step_time_and_cause(capsys):
-    """A physics step far too long for the model makes the rover flip or diverge: the run
+    """A sharp 60 % drop taken at 15 m/s makes the rover flip: the run
     stops with exit 1 and a message naming the step, the time and the cause."""
-    assert main(["run", "rover-uphill", "--set", "rover.timestep_s=0.2", "--json"]) == 1
+    assert main(["run", "rover-uphill", *FLIP, "--json"]) == 1
     err = capsys.readouterr().err
     assert "step" in err and "t =" in err and any(c in err for c in ("flipped", "NaN", "forward speed is"))
 
