@@ -71,6 +71,9 @@ MAX_SPEED_MPS = 50.0
 MAX_PAYLOAD_KG = 1000.0
 #: wheel radius override, m
 MAX_WHEEL_RADIUS_M = 5.0
+#: sections that belong to one plant; the other plant ignores them, so giving them is a mistake
+PLANT_SECTIONS = {"welding": ("welding", "phases"),
+                  "rover": ("terrain", "speed", "rover", "noise", "hybrid")}
 
 
 def _within(value: float, lo: float, hi: float, field: str, unit: str = "") -> None:
@@ -332,13 +335,18 @@ def _check_controller(section: dict) -> None:
     names = controllers.names()
     name = section.get("name", "rcsmflc")
     if not isinstance(name, str):
-        raise ConfigError(f"controller.name: expected a string, got {name!r}")
+        raise ConfigError(f"controller.name: expected a string, got {show(name)}")
     controllers.get(name)
     allowed = {"name"} | _rc_keys() | set(names)
     for key, value in section.items():
         if key not in allowed:
             raise ConfigError(f"unknown key controller.{key} (allowed: {', '.join(sorted(allowed))})")
-        if key in names and key not in RC_FAMILY:
+        if key in RC_FAMILY:
+            # both laws read the flat keys (controller_params): a sub-table would be ignored
+            raise ConfigError(f"controller.{key}: the RC-SMFLC laws take their parameters "
+                              f"directly in [controller] (e.g. controller.n_subsets), not in a "
+                              f"[controller.{key}] table")
+        if key in names:
             build(controllers.get(key).Params, value, f"controller.{key}")
     build(RCParams, {k: v for k, v in section.items() if k in _rc_keys()}, "controller")
 
@@ -445,12 +453,26 @@ def load(ref: str, overrides: list[str] | tuple[str, ...] = (), controller: str 
                               f"(plant = {data.get('plant', 'welding')!r})")
         data.setdefault("rover", {})["robot"] = robot
     _reject_nonfinite(data, "")
+    _reject_other_plant(data)
     return build(Scenario, data)
+
+
+def _reject_other_plant(data: dict) -> None:
+    """A section of the other plant would be ignored: refuse it, naming section and plant."""
+    plant = data.get("plant", "welding")
+    if plant not in PLANT_SECTIONS:
+        return  # build() names the allowed plants
+    for other, sections in PLANT_SECTIONS.items():
+        for key in sections:
+            if other != plant and key in data:
+                raise ConfigError(f"{key}: only for the {other} plant; scenario "
+                                  f"{data.get('name')!r} has plant = {plant!r} (its sections: "
+                                  f"{', '.join(PLANT_SECTIONS[plant])})")
 
 
 def _reject_nonfinite(node: Any, where: str) -> None:
     if isinstance(node, float) and not math.isfinite(node):
-        raise ConfigError(f"{where}: must be finite, got {node}")
+        raise ConfigError(f"{where}: must be finite, got {show(node)}")
     if isinstance(node, dict):
         for k, v in node.items():
             _reject_nonfinite(v, f"{where}.{k}" if where else k)
