@@ -357,18 +357,34 @@ def builtin() -> dict[str, Path]:
     return {p.stem: p for p in sorted(SCENARIO_DIR.glob("*.toml"))}
 
 
-def load_raw(ref: str) -> tuple[dict, Path]:
-    """The TOML mapping of a built-in name or a path to a ``.toml`` file."""
+def load_raw(ref: str, _including: tuple[Path, ...] = ()) -> tuple[dict, Path]:
+    """The TOML mapping of a built-in name or a path to a ``.toml`` file.
+
+    A ``base`` that is not a built-in name is a path relative to the file that names it;
+    ``_including`` is the chain of files that led here (to name a cycle of bases).
+    """
     known = builtin()
     path = known.get(ref)
     if path is None:
+        if not ref.strip():
+            raise ConfigError(f"scenario: the name is empty (give a built-in name, listed by "
+                              f"`rcsmflc list`: {', '.join(known)}; or a path to a .toml file)")
         path = Path(ref)
+        if _including and not path.is_absolute():
+            path = _including[-1].parent / path
         if not (path.suffix == ".toml" or path.exists()):
             raise ConfigError(f"scenario: unknown scenario {ref!r} (built-in: {', '.join(known)})")
+    resolved = path.resolve()
+    if resolved in _including:
+        chain = " -> ".join(p.name for p in (*_including[_including.index(resolved):], resolved))
+        raise ConfigError(f"base: the scenarios extend each other in a cycle: {chain}")
     try:
         text = path.read_text(encoding="utf-8")
     except OSError as exc:
         raise ConfigError(f"scenario: cannot read {path}: {exc.strerror}") from None
+    except UnicodeDecodeError as exc:
+        raise ConfigError(f"scenario: {path} is not UTF-8 text (byte {exc.start}); save it as "
+                          f"UTF-8") from None
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
@@ -377,9 +393,9 @@ def load_raw(ref: str) -> tuple[dict, Path]:
     base = data.pop("base", None)
     if base is not None:
         # ``base = "other"``: start from another scenario's data, this file's tables win.
-        if not isinstance(base, str) or base == data["name"]:
-            raise ConfigError(f"base: expected another scenario's name, got {base!r}")
-        parent, _ = load_raw(base)
+        if not isinstance(base, str) or not base.strip():
+            raise ConfigError(f"base: expected another scenario's name or file, got {show(base)}")
+        parent, _ = load_raw(base, (*_including, resolved))
         data = _merge(parent, data)
     return data, path
 
