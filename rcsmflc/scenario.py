@@ -69,6 +69,12 @@ MAX_ROUGHNESS_M = 0.5
 MAX_SPEED_MPS = 50.0
 #: payload, kg: a ton is beyond any rover this models (the default one weighs ~20 kg)
 MAX_PAYLOAD_KG = 1000.0
+#: measured-speed noise (std), m/s: beyond the fastest target speed it is no measurement
+MAX_NOISE_MPS = MAX_SPEED_MPS
+#: hybrid PD gains: Kp (1/s) 10 shipped, 1e308 overflowed to a NaN force at the first step;
+#: Kd (dimensionless, 0 shipped)
+MAX_KP_PER_S = 1000.0
+MAX_KD = 100.0
 #: wheel radius override, m
 MAX_WHEEL_RADIUS_M = 5.0
 #: sections that belong to one plant; the other plant ignores them, so giving them is a mistake
@@ -211,7 +217,7 @@ class NoiseSection:
     velocity_std: float = 0.0
 
     def validate(self) -> None:
-        require(self.velocity_std >= 0, "velocity_std", f"must be >= 0, got {self.velocity_std}")
+        _within(self.velocity_std, 0.0, MAX_NOISE_MPS, "velocity_std", " m/s")
 
 
 @dataclass
@@ -225,8 +231,9 @@ class HybridSection:
     speed_filter_s: float = 0.02
 
     def validate(self) -> None:
-        require(self.kp > 0, "kp", "must be > 0")
-        require(self.kd >= 0, "kd", "must be >= 0")
+        require(0 < self.kp <= MAX_KP_PER_S, "kp",
+                f"must be in (0, {show(MAX_KP_PER_S)}] 1/s, got {show(self.kp)}")
+        _within(self.kd, 0.0, MAX_KD, "kd")
         require(self.speed_filter_s >= 0, "speed_filter_s", "must be >= 0")
         require(self.derivative_filter_s >= 0, "derivative_filter_s", "must be >= 0")
 
@@ -276,23 +283,26 @@ class Scenario:
             for i, ph in enumerate(self.phases):
                 require(ph.duration_s / dt <= MAX_STEPS, f"phases[{i}].duration_s",
                         f"= {show(ph.duration_s)} s is {show(ph.duration_s / dt)} samples of "
-                        f"welding.sample_period_s = {show(dt)} s, more than {show(MAX_STEPS)}")
+                        f"welding.sample_period_s = {show(dt)} s, more than {show(MAX_STEPS)} per run")
             params = build(controllers.get(self.controller_name).Params, self.controller_params(),
                            controller_where(self.controller_name))
             trials = getattr(params, "trials", 1)  # iterative learning repeats the run
             steps = sum(self.phase_samples()) * trials
-            field, what = ("phases", "duration_s / welding.sample_period_s")
-            if trials > 1:
-                what += f" x controller.{self.controller_name}.trials = {trials}"
+            per_trial = f" x controller.{self.controller_name}.trials = {trials}" if trials > 1 else ""
+            require(steps <= MAX_STEPS, "phases",
+                    f"make {show(float(steps))} samples in all (duration_s / welding."
+                    f"sample_period_s{per_trial}), more than {show(MAX_STEPS)} per run")
         else:
             dt = self.rover.timestep_s
-            steps = self.rover_time_limit_s(self.terrain.length_m) / dt
-            field = "rover.max_duration_s" if self.rover.max_duration_s else "terrain"
-            what = ("rover.max_duration_s / rover.timestep_s" if self.rover.max_duration_s else
-                    "the run's time limit (speed.ramp_s + 2 x length / speed.target_mps + 10 s) "
-                    "/ rover.timestep_s")
-        require(steps <= MAX_STEPS, field,
-                f"makes {show(float(steps))} steps ({what}), more than {show(MAX_STEPS)}")
+            limit_s = self.rover_time_limit_s(self.terrain.length_m)
+            if self.rover.max_duration_s:
+                field, what = "rover.max_duration_s", f"= {show(limit_s)} s"
+            else:
+                field, what = "rover", (f"run's time limit, {show(limit_s)} s (speed.ramp_s + 2 x "
+                                        f"terrain length / speed.target_mps + 10 s),")
+            require(limit_s / dt <= MAX_STEPS, field,
+                    f"{what} is {show(limit_s / dt)} steps of rover.timestep_s = {show(dt)} s, "
+                    f"more than {show(MAX_STEPS)} per run")
 
     def phase_samples(self) -> list[int]:
         """Samples of each welding phase (at least one)."""
