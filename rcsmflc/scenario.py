@@ -2,7 +2,8 @@
 
 A scenario names its plant and holds one section per concern::
 
-    name, description, plant = "welding" | "rover", seed, base (another scenario to extend)
+    name, description, plant = "welding" | "rover", seed, base (another scenario to extend:
+                  a built-in name, or a .toml path relative to the file that names it)
     [welding]     sample period, torch limits, initial output, noise     (welding plant)
     [[phases]]    set-point segments: name, duration_s, start, end       (welding plant)
     [terrain]     kind, transition_m, [[terrain.segments]] length_m/grade (rover)
@@ -14,7 +15,10 @@ A scenario names its plant and holds one section per concern::
     [metrics]     band_abs | band_rel
 
 ``--set KEY=VALUE`` overrides any field by its dotted key before validation, so an override
-is checked exactly like the file.
+is checked exactly like the file.  A section of the other plant is refused (it would be
+ignored).  Every number has a finite physical range (the bounds below, each with its
+reason), and a run at most :data:`MAX_STEPS` steps, so an accepted scenario neither
+overflows nor runs for hours.
 """
 
 from __future__ import annotations
@@ -383,7 +387,8 @@ def load_raw(ref: str, _including: tuple[Path, ...] = ()) -> tuple[dict, Path]:
         if _including and not path.is_absolute():
             path = _including[-1].parent / path
         if not (path.suffix == ".toml" or path.exists()):
-            raise ConfigError(f"scenario: unknown scenario {ref!r} (built-in: {', '.join(known)})")
+            raise ConfigError(f"{'base' if _including else 'scenario'}: unknown scenario "
+                              f"{ref!r} (built-in: {', '.join(known)})")
     resolved = path.resolve()
     if resolved in _including:
         chain = " -> ".join(p.name for p in (*_including[_including.index(resolved):], resolved))
@@ -391,7 +396,8 @@ def load_raw(ref: str, _including: tuple[Path, ...] = ()) -> tuple[dict, Path]:
     try:
         text = path.read_text(encoding="utf-8")
     except OSError as exc:
-        raise ConfigError(f"scenario: cannot read {path}: {exc.strerror}") from None
+        raise ConfigError(f"{'base' if _including else 'scenario'}: cannot read {path}: "
+                          f"{exc.strerror}") from None
     except UnicodeDecodeError as exc:
         raise ConfigError(f"scenario: {path} is not UTF-8 text (byte {exc.start}); save it as "
                           f"UTF-8") from None
