@@ -61,6 +61,9 @@ TIMESTEP_RANGE_S = (1e-4, 0.01)
 #: The ground is built before the run: at 5 km 4 s and 270 MB (boxes), 9 s and 670 MB
 #: (heightfield with roughness); at 10 km twice that, and 1e9 m never finished
 MAX_TERRAIN_M = 5_000.0
+#: segments of a profile: the shipped ones have 3, a 5 km rolling profile at most 334; each
+#: is a box of the ground (and blend chords), built before the run
+MAX_SEGMENTS = 1000
 #: grade of a segment, dz/dx: 1 = 45 degrees, beyond any wheeled rover (the default one
 #: climbs about 0.6); a steeper one is refused before the run by the motors' force check
 MAX_ABS_GRADE = 1.0
@@ -163,6 +166,8 @@ class TerrainSection:
             _within(self.rolling_max_grade, 0.0, MAX_ROLLING_GRADE, "rolling_max_grade",
                     " (dz/dx)")
         else:
+            require(len(self.segments) <= MAX_SEGMENTS, "segments",
+                    f"lists {len(self.segments)} segments, more than {MAX_SEGMENTS}")
             total_m = sum(s.length_m for s in self.segments)
             require(total_m <= MAX_TERRAIN_M, "segments",
                     f"add up to {show(total_m)} m, more than {show(MAX_TERRAIN_M)} m")

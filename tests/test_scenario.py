@@ -228,6 +228,13 @@ def test_a_huge_setpoint_in_a_file_is_refused(tmp_path):
         scenarios.load(str(path))
 
 
+def test_too_many_terrain_segments_are_refused(refused):
+    """A profile of more than MAX_SEGMENTS segments is refused naming terrain.segments."""
+    many = ", ".join(["{length_m = 1.0}"] * (scenarios.MAX_SEGMENTS + 1))
+    refused(run_set("rover-uphill", f"terrain.segments=[{many}]", "terrain.transition_m=0"),
+            "terrain.segments", str(scenarios.MAX_SEGMENTS))
+
+
 @pytest.mark.parametrize("value", ["-1", "100"])
 def test_rolling_max_grade_errors_name_rolling_max_grade(refused, value):
     """A bad terrain.rolling_max_grade is reported under that name, not as terrain.max_grade
