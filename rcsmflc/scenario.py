@@ -383,6 +383,7 @@ def load_raw(ref: str, _including: tuple[Path, ...] = ()) -> tuple[dict, Path]:
     ``_including`` is the chain of files that led here (to name a cycle of bases).
     """
     known = builtin()
+    field = "base" if _including else "scenario"  # a file's base, or the command line's name
     path = known.get(ref)
     if path is None:
         if not ref.strip():
@@ -392,16 +393,20 @@ def load_raw(ref: str, _including: tuple[Path, ...] = ()) -> tuple[dict, Path]:
         if _including and not path.is_absolute():
             path = _including[-1].parent / path
         if not (path.suffix == ".toml" or path.exists()):
-            raise ConfigError(f"{'base' if _including else 'scenario'}: unknown scenario "
+            raise ConfigError(f"{field}: unknown scenario "
                               f"{ref!r} (built-in: {', '.join(known)})")
-    resolved = path.resolve()
+    try:
+        resolved = path.resolve()
+    except (OSError, RuntimeError, ValueError) as exc:  # a symlink loop, a NUL in the path
+        raise ConfigError(f"{field}: cannot read "
+                          f"{show(str(path))}: {exc}") from None
     if resolved in _including:
         chain = " -> ".join(p.name for p in (*_including[_including.index(resolved):], resolved))
         raise ConfigError(f"base: the scenarios extend each other in a cycle: {chain}")
     try:
         text = path.read_text(encoding="utf-8")
     except OSError as exc:
-        raise ConfigError(f"{'base' if _including else 'scenario'}: cannot read {path}: "
+        raise ConfigError(f"{field}: cannot read {path}: "
                           f"{exc.strerror}") from None
     except UnicodeDecodeError as exc:
         raise ConfigError(f"scenario: {path} is not UTF-8 text (byte {exc.start}); save it as "
@@ -497,7 +502,7 @@ def load(ref: str, overrides: list[str] | tuple[str, ...] = (), controller: str 
 def _reject_other_plant(data: dict) -> None:
     """A section of the other plant would be ignored: refuse it, naming section and plant."""
     plant = data.get("plant", "welding")
-    if plant not in PLANT_SECTIONS:
+    if not isinstance(plant, str) or plant not in PLANT_SECTIONS:
         return  # build() names the allowed plants
     for other, sections in PLANT_SECTIONS.items():
         for key in sections:

@@ -293,3 +293,15 @@ def test_the_largest_allowed_values_load():
     scenarios.load("rover-uphill", [f"rover.timestep_s={scenarios.TIMESTEP_RANGE_S[1]}",
                                     f"rover.payload_kg={scenarios.MAX_PAYLOAD_KG}",
                                     f"speed.target_mps={scenarios.MAX_SPEED_MPS}"])
+
+
+def test_a_plant_that_is_a_list_is_refused(refused):
+    """``--set plant=[1]`` is refused naming plant and the allowed plants (no TypeError)."""
+    refused(run_set("welding-step", "plant=[1]"), "plant", "'welding', 'rover'")
+
+
+def test_a_base_path_with_a_nul_is_refused(tmp_path, refused):
+    """A base whose path holds a NUL character is refused naming base (no ValueError)."""
+    path = tmp_path / "nul.toml"
+    path.write_text('base = "a\\u0000.toml"\n', encoding="utf-8")
+    refused(["run", str(path)], "base:", "cannot read")
