@@ -143,6 +143,18 @@ class SMCParams:
         require(self.e_max > 0, "e_max", "must be > 0")
         require(self.edot_max > 0, "edot_max", "must be > 0")
         require(self.derivative_filter_s >= 0, "derivative_filter_s", "must be >= 0")
+        # SMC-BL and SMFLC divide s by phi: K = 0 or G = 0 (or an underflow) made it 0
+        require(self.phi > 0, "k_gain" if self.phi_rule == "balanced" else "epsilon",
+                f"gives a boundary layer phi = {show(self.phi)}; it must be > 0 (phi_rule = "
+                f"{self.phi_rule!r}: " + ("G K / lam)" if self.phi_rule == "balanced"
+                                          else "epsilon lam^(order-1))"))
+
+    @property
+    def phi(self) -> float:
+        """Boundary-layer width: eq. (14) ``G K / lam`` or eq. (13) ``eps lam^(n-1)``."""
+        if self.phi_rule == "balanced":
+            return self.g_gain * self.k_gain / self.lam
+        return self.epsilon * self.lam ** (self.order - 1)
 
 
 class _SlidingBase(Controller):
@@ -155,9 +167,7 @@ class _SlidingBase(Controller):
         self._de = Differentiator(self.dt_s, self.p.derivative_filter_s)
         self._dy = Differentiator(self.dt_s, self.p.derivative_filter_s)
         self._dr = Differentiator(self.dt_s, self.p.derivative_filter_s)
-        p = self.p
-        self.phi = p.g_gain * p.k_gain / p.lam if p.phi_rule == "balanced" else (
-            p.epsilon * p.lam ** (p.order - 1))
+        self.phi = self.p.phi
 
     def _update(self, y, y_d, yd_rate, saturation):
         p = self.p

@@ -59,6 +59,12 @@ from .controller import Controller, register
 from .fuzzy import MAX_SUBSETS, infer_shift
 
 
+#: longest event period of the robust law, s
+MAX_EVENT_PERIOD_S = 3600.0
+#: widest bracket margin (fraction of the bracket's width added on each side)
+MAX_BRACKET_MARGIN = 10.0
+
+
 def next_mode(mode: int, s_sign: int) -> int:
     """Rules R1-R4 of Section 4.2.
 
@@ -133,14 +139,18 @@ class RCParams:
         if self.universe_lo is not None and self.universe_hi is not None:
             require(self.universe_lo < self.universe_hi, "universe_lo",
                     f"must be < universe_hi, got {self.universe_lo} >= {self.universe_hi}")
-        require(self.event_period_s > 0, "event_period_s", f"must be > 0, got {self.event_period_s}")
+        # an hour: the shipped 0.25 s x 14400; 1e308 overflowed counting samples per period
+        require(0 < self.event_period_s <= MAX_EVENT_PERIOD_S, "event_period_s",
+                f"must be in (0, {MAX_EVENT_PERIOD_S:g}] s, got {show(self.event_period_s)}")
         require(self.edot_filter_s >= 0, "edot_filter_s", "must be >= 0")
         require(self.noise_sigmas >= 0, "noise_sigmas", "must be >= 0")
         require(self.refractory_events >= 0, "refractory_events", "must be >= 0")
         require(self.expand_after_events >= 1, "expand_after_events", "must be >= 1")
         require(self.expand_factor >= 1, "expand_factor", "must be >= 1")
         require(0 < self.progress_ratio <= 1, "progress_ratio", "must be in (0, 1]")
-        require(self.bracket_margin >= 0, "bracket_margin", "must be >= 0")
+        # 0.5 shipped; 1e308 made the narrowed universe inf - inf = NaN wide
+        require(0 <= self.bracket_margin <= MAX_BRACKET_MARGIN, "bracket_margin",
+                f"must be in [0, {MAX_BRACKET_MARGIN:g}], got {show(self.bracket_margin)}")
         require(self.track_lead_events >= 0, "track_lead_events", "must be >= 0")
         require(0 < self.initial_width_frac <= 1, "initial_width_frac", "must be in (0, 1]")
         require(0 < self.min_delta_frac < 1, "min_delta_frac", "must be in (0, 1)")
