@@ -115,22 +115,22 @@ class GradeProfile:
                     f"terrain.segments[{i}] = {seg!r} must be a (length_m, grade) pair of numbers"
                 ) from None
             if not (math.isfinite(length_m) and length_m > 0.0):
-                raise ValueError(f"terrain.segments[{i}].length_m = {length_m} must be > 0")
+                raise ValueError(f"terrain.segments[{i}].length_m = {length_m:g} must be > 0")
             if not math.isfinite(grade):
-                raise ValueError(f"terrain.segments[{i}].grade = {grade} must be finite")
+                raise ValueError(f"terrain.segments[{i}].grade = {grade:g} must be finite")
             lengths.append(length_m)
             grades.append(grade)
         t = float(self.transition_m)
         if not (math.isfinite(t) and t >= 0.0):
-            raise ValueError(f"terrain.transition_m = {self.transition_m} must be >= 0")
+            raise ValueError(f"terrain.transition_m = {t:g} must be >= 0")
         n = len(lengths)
         for i, length_m in enumerate(lengths):
             # each boundary's blend takes t/2 from both neighbours; blends must not overlap
             blends = (i > 0) + (i < n - 1)
             if 0.5 * t * blends > length_m + 1e-12:
                 raise ValueError(
-                    f"terrain.transition_m = {t} does not fit terrain.segments[{i}].length_m "
-                    f"= {length_m} (the blends at its ends would overlap)"
+                    f"terrain.transition_m = {t:g} does not fit terrain.segments[{i}].length_m "
+                    f"= {length_m:g} (the blends at its ends would overlap)"
                 )
         self.segments = list(zip(lengths, grades))
         self.transition_m = t

@@ -305,3 +305,11 @@ def test_a_base_path_with_a_nul_is_refused(tmp_path, refused):
     path = tmp_path / "nul.toml"
     path.write_text('base = "a\\u0000.toml"\n', encoding="utf-8")
     refused(["run", str(path)], "base:", "cannot read")
+
+
+def test_a_transition_that_does_not_fit_is_refused_with_g_formatted_numbers(refused):
+    """terrain.transition_m = 1e15 is refused before the run naming terrain.transition_m,
+    the number written 1e+15 (not sixteen digits)."""
+    line = refused(run_set("rover-uphill", "terrain.transition_m=1e15"), "terrain.transition_m",
+                   "1e+15")
+    assert "000000" not in line
