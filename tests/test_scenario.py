@@ -313,3 +313,18 @@ def test_a_transition_that_does_not_fit_is_refused_with_g_formatted_numbers(refu
     line = refused(run_set("rover-uphill", "terrain.transition_m=1e15"), "terrain.transition_m",
                    "1e+15")
     assert "000000" not in line
+
+
+@pytest.mark.parametrize("controller,sets,field", [
+    ("rcsmflc", ["controller.event_period_s=1e308"], "controller.event_period_s"),
+    ("rcsmflc", ["controller.bracket_margin=1e308"], "controller.bracket_margin"),
+    ("smc-bl", ["controller.smc-bl.k_gain=0"], "controller.smc-bl.k_gain"),
+    ("smflc", ["controller.smflc.g_gain=0"], "controller.smflc.k_gain"),
+    ("smc-bl", ["controller.smc-bl.phi_rule=accuracy", "controller.smc-bl.epsilon=1e-300",
+                "controller.smc-bl.lam=1e-300"], "controller.smc-bl.epsilon"),
+])
+def test_controller_parameters_that_overflow_or_divide_by_zero_are_refused(
+        refused, controller, sets, field):
+    """A controller parameter that would overflow or divide by zero in the law (an internal
+    error before) is refused at load time naming the field."""
+    refused(run_set("welding-step", *sets) + ["--controller", controller], field)
