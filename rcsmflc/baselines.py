@@ -19,9 +19,9 @@ import math
 from dataclasses import dataclass
 from typing import Literal
 
-from .config import require
+from .config import require, show
 from .controller import Controller, register
-from .fuzzy import infer_table, membership_degrees
+from .fuzzy import MAX_SUBSETS, infer_table, membership_degrees
 
 
 class Differentiator:
@@ -138,10 +138,23 @@ class SMCParams:
         require(self.k_gain >= 0, "k_gain", "must be >= 0")
         require(self.b_hat != 0, "b_hat", "must be non-zero")
         require(self.epsilon > 0, "epsilon", "must be > 0")
-        require(self.n_subsets >= 2, "n_subsets", f"must be >= 2, got {self.n_subsets}")
+        require(2 <= self.n_subsets <= MAX_SUBSETS, "n_subsets",
+                f"must be in [2, {MAX_SUBSETS}], got {show(self.n_subsets)}")
         require(self.e_max > 0, "e_max", "must be > 0")
         require(self.edot_max > 0, "edot_max", "must be > 0")
         require(self.derivative_filter_s >= 0, "derivative_filter_s", "must be >= 0")
+        # SMC-BL and SMFLC divide s by phi: K = 0 or G = 0 (or an underflow) made it 0
+        require(self.phi > 0, "k_gain" if self.phi_rule == "balanced" else "epsilon",
+                f"gives a boundary layer phi = {show(self.phi)}; it must be > 0 (phi_rule = "
+                f"{self.phi_rule!r}: " + ("G K / lam)" if self.phi_rule == "balanced"
+                                          else "epsilon lam^(order-1))"))
+
+    @property
+    def phi(self) -> float:
+        """Boundary-layer width: eq. (14) ``G K / lam`` or eq. (13) ``eps lam^(n-1)``."""
+        if self.phi_rule == "balanced":
+            return self.g_gain * self.k_gain / self.lam
+        return self.epsilon * self.lam ** (self.order - 1)
 
 
 class _SlidingBase(Controller):
@@ -154,9 +167,7 @@ class _SlidingBase(Controller):
         self._de = Differentiator(self.dt_s, self.p.derivative_filter_s)
         self._dy = Differentiator(self.dt_s, self.p.derivative_filter_s)
         self._dr = Differentiator(self.dt_s, self.p.derivative_filter_s)
-        p = self.p
-        self.phi = p.g_gain * p.k_gain / p.lam if p.phi_rule == "balanced" else (
-            p.epsilon * p.lam ** (p.order - 1))
+        self.phi = self.p.phi
 
     def _update(self, y, y_d, yd_rate, saturation):
         p = self.p
@@ -263,6 +274,11 @@ class SMFLC(_SlidingBase):
 
 
 # -- iterative learning control ---------------------------------------------------------------
+#: most learning trials: the paper's ILC converges in about 10; the run's step cap
+#: (rcsmflc.scenario.MAX_STEPS) bounds trials x samples as well
+MAX_TRIALS = 1000
+
+
 @dataclass
 class ILCParams:
     """Learning gains of eq. (47) (``q1 = 0``) or eq. (48), and the number of trials."""
@@ -273,7 +289,8 @@ class ILCParams:
     derivative_filter_s: float = 0.0
 
     def validate(self) -> None:
-        require(self.trials >= 1, "trials", f"must be >= 1, got {self.trials}")
+        require(1 <= self.trials <= MAX_TRIALS, "trials",
+                f"must be in [1, {MAX_TRIALS}], got {show(self.trials)}")
 
 
 @register

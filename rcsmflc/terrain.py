@@ -115,22 +115,22 @@ class GradeProfile:
                     f"terrain.segments[{i}] = {seg!r} must be a (length_m, grade) pair of numbers"
                 ) from None
             if not (math.isfinite(length_m) and length_m > 0.0):
-                raise ValueError(f"terrain.segments[{i}].length_m = {length_m} must be > 0")
+                raise ValueError(f"terrain.segments[{i}].length_m = {length_m:g} must be > 0")
             if not math.isfinite(grade):
-                raise ValueError(f"terrain.segments[{i}].grade = {grade} must be finite")
+                raise ValueError(f"terrain.segments[{i}].grade = {grade:g} must be finite")
             lengths.append(length_m)
             grades.append(grade)
         t = float(self.transition_m)
         if not (math.isfinite(t) and t >= 0.0):
-            raise ValueError(f"terrain.transition_m = {self.transition_m} must be >= 0")
+            raise ValueError(f"terrain.transition_m = {t:g} must be >= 0")
         n = len(lengths)
         for i, length_m in enumerate(lengths):
             # each boundary's blend takes t/2 from both neighbours; blends must not overlap
             blends = (i > 0) + (i < n - 1)
             if 0.5 * t * blends > length_m + 1e-12:
                 raise ValueError(
-                    f"terrain.transition_m = {t} does not fit terrain.segments[{i}].length_m "
-                    f"= {length_m} (the blends at its ends would overlap)"
+                    f"terrain.transition_m = {t:g} does not fit terrain.segments[{i}].length_m "
+                    f"= {length_m:g} (the blends at its ends would overlap)"
                 )
         self.segments = list(zip(lengths, grades))
         self.transition_m = t
@@ -249,10 +249,11 @@ def rolling_profile(
     GradeProfile
         Its segments are the metric phases of a rolling scenario.
     """
+    # named as a scenario sets them (terrain.rolling_*), the one way a user reaches them
     if not (math.isfinite(length_m) and length_m > 0.0):
-        raise ValueError(f"terrain.length_m = {length_m} must be > 0")
+        raise ValueError(f"terrain.rolling_length_m = {length_m:g} must be > 0")
     if not (math.isfinite(max_grade) and max_grade >= 0.0):
-        raise ValueError(f"terrain.max_grade = {max_grade} must be >= 0")
+        raise ValueError(f"terrain.rolling_max_grade = {max_grade:g} must be >= 0")
     if not (0.0 < min_segment_m <= max_segment_m):
         raise ValueError(
             f"terrain.min_segment_m = {min_segment_m} must be > 0 and <= terrain.max_segment_m"
