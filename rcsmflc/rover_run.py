@@ -20,7 +20,7 @@ from .metrics import PhaseSpan, rms
 from .robot import RobotError, load_robot
 from .rover import RoverPlant, roll_pitch_from_quat
 from .runner import STOPS, RunResult, _Recorder, no_gc, stop_message, summarize
-from .scenario import ROOT, Scenario
+from .scenario import ROOT, Scenario, controller_where
 from .terrain import GradeProfile, rolling_profile
 
 #: poses for the 3-D view and the attitude metrics are sampled at this rate, Hz
@@ -79,9 +79,8 @@ def build_plant(scn: Scenario) -> RoverPlant:
 def build_hybrid(scn: Scenario, plant: RoverPlant) -> Hybrid:
     """The hybrid law with the scenario's adaptive term (``none`` = PD + feedforward only)."""
     name = scn.controller_name
-    where = "controller" if name in ("rcsmflc", "rcsmflc-faithful") else f"controller.{name}"
     adaptive = controllers.make(name, scn.controller_params(), plant.dt_s, plant.u_min,
-                                plant.u_max, where)
+                                plant.u_max, controller_where(name))
     h = scn.hybrid
     return Hybrid(adaptive, plant.nominal_mass_kg, plant.reflected_inertia_kg, h.kp, h.kd,
                   plant.dt_s, plant.u_min, plant.u_max, h.derivative_filter_s, h.speed_filter_s)
@@ -110,7 +109,7 @@ def run_rover(scn: Scenario, progress=None, *, partial: bool = False,
     x_end = float(profile.total_length_m)
     v_target, ramp_s = scn.speed.target_mps, scn.speed.ramp_s
     a_ramp = v_target / ramp_s
-    max_t = scn.rover.max_duration_s or (ramp_s + 2.0 * x_end / v_target + 10.0)
+    max_t = scn.rover_time_limit_s(x_end)
     max_steps = int(math.ceil(max_t / dt))
     pose_every = max(1, round(1.0 / (POSE_RATE_HZ * dt)))
 

@@ -213,10 +213,8 @@ class RoverSection:
         require(self.max_duration_s >= 0, "max_duration_s", "must be >= 0 (0 = from the profile)")
         _within(self.wheel_radius_m, 0.0, MAX_WHEEL_RADIUS_M, "wheel_radius_m",
                 " m (0 = from the URDF)")
-        # whether each names a wheel joint is the robot's to check (rcsmflc.robot); a joint
-        # listed twice would be driven twice
-        dup = sorted({w for w in self.wheels if self.wheels.count(w) > 1})
-        require(not dup, "wheels", f"lists {', '.join(map(repr, dup))} more than once")
+        # whether each names a wheel joint, and only once, is the robot's to check
+        # (rcsmflc.robot), where a library user's wheel list is checked too
 
 
 @dataclass

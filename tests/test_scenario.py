@@ -250,12 +250,6 @@ def test_big_numbers_in_messages_are_short(refused):
     assert "000000000" not in line
 
 
-def test_duplicate_wheels_are_refused(refused):
-    """rover.wheels naming a joint twice is refused naming rover.wheels and the joint."""
-    refused(run_set("rover-uphill", 'rover.wheels=["left_wheel_joint","left_wheel_joint"]'),
-            "rover.wheels", "left_wheel_joint")
-
-
 # -- the other plant's sections ----------------------------------------------------------------
 @pytest.mark.parametrize("scenario,assignment,section,plant", [
     ("rover-uphill", "welding.u_max=1", "welding", "rover"),
