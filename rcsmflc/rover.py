@@ -104,7 +104,8 @@ def check_feasible(
 
     The steady force a segment needs is ``m g sin(atan(grade))`` plus the rolling loss
     uphill (minus it downhill, where the loss helps braking).  The message names the worst
-    segment and by how much the motors fall short.
+    segment (or, for a generated profile, the field it was generated from) and by how much
+    the motors fall short.
     """
     worst = None
     for i, (_, grade) in enumerate(profile.segments):
@@ -116,9 +117,11 @@ def check_feasible(
                 worst = (short, i, grade, need_n)
     if worst is not None:
         short, i, grade, need_n = worst
+        what = (f"terrain.segments[{i}].grade = {grade:g}" if profile.generated_by is None
+                else f"{profile.generated_by}: its generated segment {i} (grade {grade:g})")
         raise ValueError(
-            f"terrain.segments[{i}].grade = {grade:g} needs {need_n:.0f} N, motors give at "
-            f"most {max_force_n:.0f} N ({100.0 * short:.0f} % short)"
+            f"{what} needs {need_n:.0f} N, motors give at most {max_force_n:.0f} N "
+            f"({100.0 * short:.0f} % short)"
         )
 
 

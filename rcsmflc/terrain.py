@@ -100,6 +100,9 @@ class GradeProfile:
 
     segments: list[tuple[float, float]]
     transition_m: float = 0.0
+    #: the scenario field a generated profile comes from (None: the segments are the
+    #: scenario's own ``terrain.segments``), so that a message names what the user set
+    generated_by: str | None = field(default=None, compare=False)
     _starts: np.ndarray = field(init=False, repr=False, compare=False)
     _grades: np.ndarray = field(init=False, repr=False, compare=False)
 
@@ -272,7 +275,8 @@ def rolling_profile(
             seg = max(length_m - x, 0.5 * min_segment_m)  # no sliver at the end
         segments.append((seg, grade))
         x += seg
-    return GradeProfile(segments=segments, transition_m=float(min_segment_m))
+    return GradeProfile(segments=segments, transition_m=float(min_segment_m),
+                        generated_by="terrain.rolling_max_grade")
 
 
 # -- MJCF ---------------------------------------------------------------------------------

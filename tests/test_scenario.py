@@ -244,6 +244,15 @@ def test_rolling_max_grade_errors_name_rolling_max_grade(refused, value):
     assert "segments" not in line
 
 
+def test_a_generated_grade_too_steep_for_the_motors_names_rolling_max_grade(refused):
+    """A rolling profile whose generated grades the loaded motors cannot hold (an allowed
+    rolling_max_grade, a heavy payload) is reported under terrain.rolling_max_grade, not as
+    a terrain.segments entry the user never wrote."""
+    line = refused(run_set("rover-rolling", "terrain.rolling_max_grade=0.5",
+                           "rover.payload_kg=30"), "terrain.rolling_max_grade", "motors")
+    assert "segments[" not in line
+
+
 def test_big_numbers_in_messages_are_short(refused):
     """rover.payload_kg = 1e300 gives a message with 1e+300, not a 300-digit number."""
     line = refused(run_set("rover-uphill", "rover.payload_kg=1e300"), "1e+300")
