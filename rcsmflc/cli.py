@@ -173,9 +173,8 @@ def _recording_target(args, scenario_name: str, controller: str):
     if not args.no_rrd:
         path = targets.check_path(args.rrd if args.rrd is not None
                                   else targets.default_path(scenario_name, controller))
-    for flag, port in (("--grpc-port", args.grpc_port), ("--web-port", args.web_port)):
-        if not 0 < port < 65536:
-            raise ConfigError(f"{flag}: {port} is not a port (1..65535)")
+    targets.check_port("--grpc-port", args.grpc_port)
+    targets.check_port("--web-port", args.web_port)
     viewers = targets.Viewers(
         spawn=args.spawn, serve=args.serve, grpc_port=args.grpc_port, web_port=args.web_port,
         connect=None if args.connect is None else targets.connect_url(args.connect))

@@ -65,26 +65,80 @@ def check_path(path: str | Path) -> Path:
     return p
 
 
+def check_port(flag: str, port: int) -> int:
+    """A TCP port number (1..65535) given with ``flag``; ConfigError naming the flag if not."""
+    if not 0 < port < 65536:
+        raise ConfigError(f"{flag}: {port} is not a port (1..65535)")
+    return port
+
+
 def connect_url(addr: str | None) -> str:
     """``--connect [ADDR]``: a port or a ``rerun+http://HOST:PORT/proxy`` URL (ConfigError)."""
     if addr is None or addr == "":
         return DEFAULT_CONNECT_URL
     if addr.isdigit():
-        return f"rerun+http://127.0.0.1:{int(addr)}/proxy"
+        return f"rerun+http://127.0.0.1:{check_port('--connect', int(addr))}/proxy"
     u = urlparse(addr)
     if u.scheme not in ("rerun", "rerun+http", "rerun+https") or u.path != "/proxy" or not u.hostname:
         raise ConfigError(f"--connect: {addr!r} must be a port or a URL like {DEFAULT_CONNECT_URL}")
+    try:
+        port = u.port  # urlparse checks the port only when asked: ValueError beyond 0..65535
+    except ValueError:
+        port = u.netloc.rpartition(":")[2]
+        if not port.isdigit():
+            raise ConfigError(f"--connect: {addr!r}: the port {port!r} is not a number") from None
+        port = int(port)
+    if port is not None:
+        check_port("--connect", port)
     return addr
 
 
-def _listening(url: str, timeout_s: float = 1.0) -> bool:
+#: HTTP/2's client preface and an empty SETTINGS frame: a gRPC server (Rerun's viewer
+#: included) answers them at once with a SETTINGS frame of its own
+_H2_HELLO = b"PRI * HTTP/2.0\r\n\r\nSM\r\n\r\n" + bytes([0, 0, 0, 4, 0, 0, 0, 0, 0])
+
+
+def _probe(url: str, timeout_s: float = 1.0) -> str | None:
+    """Why ``url`` is no gRPC server (None if it is one): a port that accepts TCP is not
+    enough, Rerun's client would wait forever on a listener that never answers."""
     u = urlparse(url)
     port = u.port or (443 if u.scheme == "rerun+https" else DEFAULT_GRPC_PORT)
     try:
-        with socket.create_connection((u.hostname, port), timeout=timeout_s):
-            return True
+        with socket.create_connection((u.hostname, port), timeout=timeout_s) as s:
+            if u.scheme == "rerun+https":
+                return None  # TLS: no plain-text handshake to try; a listener will do
+            s.sendall(_H2_HELLO)
+            head = b""
+            while len(head) < 9:
+                chunk = s.recv(9 - len(head))
+                if not chunk:
+                    break
+                head += chunk
+    except TimeoutError:
+        return f"something listens at {url} but it is not a Rerun viewer (no gRPC answer in {timeout_s:g} s)"
     except OSError:
-        return False
+        return f"no Rerun viewer listens at {url} (start one with `rerun`)"
+    if len(head) < 9 or head[3] != 4:  # frame type 4: SETTINGS
+        return f"something listens at {url} but it is not a Rerun viewer (no gRPC answer)"
+    return None
+
+
+def _check_bindable(flag: str, port: int) -> None:
+    """``--serve`` binds ``port`` on every interface after the run: fail before it instead.
+
+    SO_REUSEADDR as Rerun's servers set it (Rust's listeners do on Unix), so a port left in
+    TIME_WAIT by an earlier run is usable, and only a live listener makes this fail.
+    """
+    s = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
+    try:
+        s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        s.bind(("0.0.0.0", port))
+        s.listen()
+    except OSError as exc:
+        raise ConfigError(f"{flag}: cannot serve on port {port}: {exc.strerror} "
+                          f"(choose another with {flag} N)") from None
+    finally:
+        s.close()
 
 
 @dataclass
@@ -110,12 +164,13 @@ class Viewers:
 
     def prepare(self) -> None:
         """Start or check the viewers before the run (ConfigError if one is unusable)."""
-        if self.connect is not None and not _listening(self.connect):
-            raise ConfigError(f"--connect: no Rerun viewer listens at {self.connect} "
-                              f"(start one with `rerun`)")
+        if self.connect is not None:
+            why = _probe(self.connect)
+            if why is not None:
+                raise ConfigError(f"--connect: {why}")
         if self.spawn:
             url = f"rerun+http://127.0.0.1:{self.grpc_port}/proxy"
-            if not _listening(url, 0.2):
+            if _probe(url, 0.2) is not None:  # no viewer there yet: start one
                 exe = _viewer_executable()
                 if exe is None:
                     raise ConfigError("--spawn: no `rerun` viewer executable found")
@@ -125,10 +180,16 @@ class Viewers:
                 tmp = rr.RecordingStream(APP_ID, recording_id=uuid.uuid4())
                 rr.sinks.spawn(port=self.grpc_port, connect=False, recording=tmp,
                                executable_path=exe)
-                if not _listening(url):
+                if _probe(url) is not None:
                     raise ConfigError("--spawn: the Rerun viewer did not start (no display?); "
                                       "use --serve for the web viewer or open the file later")
             self.connect = url
+        if self.serve:
+            if self.web_port == self.grpc_port:
+                raise ConfigError(f"--web-port: {self.web_port} is the --grpc-port too; "
+                                  f"the two servers need two ports")
+            _check_bindable("--grpc-port", self.grpc_port)
+            _check_bindable("--web-port", self.web_port)
 
 
 def _viewer_executable() -> str | None:

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import json
 import math
+import socket
+import time
 
 import pytest
 
@@ -257,3 +259,49 @@ def test_different_seed_gives_different_figures_with_noise(cli_json):
     b = cli_json(STEP_SCENARIO, *NOISY, "--seed", "4")
     assert a["phases"] != b["phases"]
     assert a["phases"][0]["iae"] != b["phases"][0]["iae"]
+
+
+# -- recording targets: checked before anything runs ---------------------------------------------
+def listener() -> socket.socket:
+    """A plain TCP socket listening on a free port of 127.0.0.1 (it never answers)."""
+    s = socket.socket()
+    s.bind(("127.0.0.1", 0))
+    s.listen()
+    return s
+
+
+@pytest.mark.parametrize("addr", ["99999", "0", "rerun+http://127.0.0.1:70000/proxy",
+                                  "rerun+http://127.0.0.1:abc/proxy"])
+def test_connect_to_an_impossible_port_exits_2_naming_connect(cli, tmp_path, addr):
+    """`--connect` with a port outside 1..65535 (bare or in a URL, or not a number) is bad
+    input: exit 2, one line naming --connect, nothing run or written."""
+    rc, out, err = cli(["run", STEP_SCENARIO, "--connect", addr])
+    assert_bad_input(rc, out, err, "--connect")
+    assert "1..65535" in err or "not a number" in err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_connect_to_a_listener_that_is_not_rerun_exits_2_at_once(cli, tmp_path):
+    """`--connect PORT` where a plain TCP listener (not a gRPC server) holds the port: exit 2
+    within the probe's second, one line naming --connect, nothing run or written."""
+    with listener() as s:
+        t0 = time.monotonic()
+        rc, out, err = cli(["run", STEP_SCENARIO, "--connect", str(s.getsockname()[1])])
+    assert time.monotonic() - t0 < 5.0
+    assert_bad_input(rc, out, err, "--connect")
+    assert "not a Rerun viewer" in err
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("flag", ["--web-port", "--grpc-port"])
+def test_serve_on_a_taken_port_exits_2_before_the_run(cli, tmp_path, flag):
+    """`--serve` with its web or gRPC port held by another listener: exit 2 before the run,
+    one line naming the flag (no table printed, nothing written)."""
+    other = "--grpc-port" if flag == "--web-port" else "--web-port"
+    with listener() as s, listener() as free:
+        free_port = str(free.getsockname()[1])
+        free.close()  # a port known to be free, so that only `flag` can fail
+        rc, out, err = cli(["run", STEP_SCENARIO, "--serve", flag, str(s.getsockname()[1]),
+                            other, free_port])
+    assert_bad_input(rc, out, err, flag)
+    assert list(tmp_path.iterdir()) == []
