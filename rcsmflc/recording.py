@@ -901,29 +901,69 @@ def _replace(tmp: str, path: Path) -> None:
     os.replace(tmp, path)
 
 
+#: how long a live viewer gets to take the whole recording, s, before it is given up on:
+#: ample (a rover comparison takes under 1 s) and under the 10 s after which Rerun prints
+#: a warning of its own about a slow flush
+LIVE_TIMEOUT_S = 8.0
+
+
 def _send_live(viewers: Viewers, title, rid, bp, results, names) -> None:
     # A separate stream with the same recording id: a slow or missing viewer can neither
     # delay nor spoil the file, and --serve keeps its server after the file is closed.
-    sinks = []
-    if viewers.connect is not None:
-        sinks.append(rr.GrpcSink(viewers.connect))
-    server = None
     if viewers.serve:
         server = rr.GrpcServerSink(port=viewers.grpc_port)
-        sinks.append(server)
-    live = _stream(title, rid)
-    live.set_sinks(*sinks, default_blueprint=bp)
-    _log_all(live, results, names)
-    try:
-        live.flush(timeout_sec=10.0)
-    except RuntimeError as exc:  # the viewer went away: the file is unaffected
-        print(f"rcsmflc: warning: live viewer: {exc}", flush=True, file=_stderr())
-    if server is not None:
+        live = _stream(title, rid)
+        live.set_sinks(server, default_blueprint=bp)
+        _log_all(live, results, names)
         rr.serve_web_viewer(web_port=viewers.web_port, open_browser=False,
                             connect_to=server.uri)
         viewers.live = live  # the caller keeps it (and so the server) alive while serving
-    else:
-        live.disconnect()
+    if viewers.connect is not None:
+        _send_bounded(viewers.connect, title, rid, bp, results, names)
+
+
+def _send_bounded(url: str, title, rid, bp, results, names) -> None:
+    """Send to the viewer at ``url`` within :data:`LIVE_TIMEOUT_S`, else warn and give up.
+
+    A viewer that stops reading blocks Rerun's logging (its queue is bounded), and its
+    ``disconnect`` and at-exit shutdown wait for the viewer forever (``flush``'s timeout
+    bounds the flush only), so the whole send runs in a daemon thread that this one waits
+    for.  Given up (timeout or Ctrl-C), the thread is left blocked and Rerun's at-exit
+    shutdown unregistered, so the process can still exit; the file, closed before, is
+    unaffected.
+    """
+    import threading
+
+    failure: list[BaseException] = []
+
+    def send() -> None:
+        try:
+            live = _stream(title, rid)
+            live.set_sinks(rr.GrpcSink(url), default_blueprint=bp)
+            _log_all(live, results, names)
+            live.flush(timeout_sec=LIVE_TIMEOUT_S)
+            live.disconnect()
+        except BaseException as exc:  # reported by the waiting thread
+            failure.append(exc)
+
+    worker = threading.Thread(target=send, name="rcsmflc-live-viewer", daemon=True)
+    worker.start()
+    try:
+        worker.join(LIVE_TIMEOUT_S)
+    except BaseException:
+        rr.unregister_shutdown()
+        raise
+    if worker.is_alive():
+        rr.unregister_shutdown()
+        _warn(f"live viewer at {url} did not take the recording within {LIVE_TIMEOUT_S:g} s; "
+              f"gave up on it")
+    elif failure:
+        _warn(f"live viewer at {url}: {failure[0]}")
+
+
+def _warn(message: str) -> None:
+    print(f"rcsmflc: warning: {message} (the recording file is unaffected)", flush=True,
+          file=_stderr())
 
 
 def _stderr():

@@ -305,3 +305,38 @@ def test_serve_on_a_taken_port_exits_2_before_the_run(cli, tmp_path, flag):
                             other, free_port])
     assert_bad_input(rc, out, err, flag)
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_viewer_that_stops_reading_is_given_up_on_with_a_warning(run_cli, tmp_path):
+    """`--connect` to a server that answers the HTTP/2 handshake and then reads nothing more:
+    the run still ends (exit 0, its table printed) after the live send's bound, with one
+    warning line, and the --rrd file complete."""
+    import threading
+
+    from rcsmflc.recording import LIVE_TIMEOUT_S
+
+    server = listener()
+
+    def answer_the_handshake_only() -> None:
+        conns = []
+        while True:
+            try:
+                conn, _ = server.accept()
+            except OSError:  # closed by the test
+                return
+            conns.append(conn)
+            conn.sendall(bytes([0, 0, 0, 4, 0, 0, 0, 0, 0]))  # an empty SETTINGS frame
+
+    threading.Thread(target=answer_the_handshake_only, daemon=True).start()
+    t0 = time.monotonic()
+    try:
+        proc = run_cli(["run", STEP_SCENARIO, "--rrd", "x.rrd", "--quiet",
+                        "--connect", str(server.getsockname()[1])])
+    finally:
+        server.close()
+    assert time.monotonic() - t0 < LIVE_TIMEOUT_S + 10.0
+    assert proc.returncode == 0, proc.stderr
+    assert "final|e|" in proc.stdout
+    assert proc.stderr.count("\n") == 1 and "warning: live viewer" in proc.stderr, proc.stderr
+    assert (tmp_path / "x.rrd").stat().st_size > 0
+    assert [p.name for p in tmp_path.iterdir()] == ["x.rrd"]
