@@ -171,8 +171,8 @@ def _recording_target(args, scenario_name: str, controller: str):
     """The validated file to write (None for ``--no-rrd``) and the live viewers."""
     path = None
     if not args.no_rrd:
-        path = targets.check_path(args.rrd if args.rrd is not None
-                                  else targets.default_path(scenario_name, controller))
+        path = (targets.check_path(args.rrd) if args.rrd is not None else
+                targets.check_path(targets.default_path(scenario_name, controller), default=True))
     targets.check_port("--grpc-port", args.grpc_port)
     targets.check_port("--web-port", args.web_port)
     viewers = targets.Viewers(

@@ -37,7 +37,7 @@ def default_path(scenario: str, controller: str) -> Path:
     return RECORDINGS_DIR / f"{safe(scenario)}-{safe(controller)}.rrd"
 
 
-def check_path(path: str | Path) -> Path:
+def check_path(path: str | Path, default: bool = False) -> Path:
     """Validate a recording target before anything runs; ConfigError (field ``--rrd``) if not.
 
     The name must end in ``.rrd`` (the viewer picks its loader by extension) and must not
@@ -45,21 +45,29 @@ def check_path(path: str | Path) -> Path:
     by creating and removing a temporary file there: the only test that holds for every
     user (root included) and file system.  Nothing is left behind; a missing folder is
     created by :func:`rcsmflc.recording.write`, once the run has something to write.
+    ``default``: ``path`` is :func:`default_path`, which the user did not type, so an error
+    names it and the two ways around it.
     """
+    def fail(problem: str) -> ConfigError:
+        if default:
+            return ConfigError(f"--rrd: the default recording {path}: {problem}; "
+                               f"choose a file with --rrd PATH, or none with --no-rrd")
+        return ConfigError(f"--rrd: {problem}")
+
     p = Path(path)
     if not str(path).strip() or p.suffix != ".rrd" or p.name == ".rrd":
-        raise ConfigError(f"--rrd: {str(path)!r} must be a file name ending in .rrd")
+        raise fail(f"{str(path)!r} must be a file name ending in .rrd")
     if p.is_dir():
-        raise ConfigError(f"--rrd: {p} is a directory")
+        raise fail(f"{p} is a directory")
     folder = p.parent
     while not folder.exists() and folder != folder.parent:
         folder = folder.parent
     if not folder.is_dir():
-        raise ConfigError(f"--rrd: {folder} is not a folder")
+        raise fail(f"{folder} is not a folder")
     try:
         fd, probe = tempfile.mkstemp(dir=folder, prefix=f".{p.name}.", suffix=".probe")
     except OSError as exc:
-        raise ConfigError(f"--rrd: cannot write in {folder}: {exc.strerror}") from None
+        raise fail(f"cannot write in {folder}: {exc.strerror}") from None
     os.close(fd)
     os.unlink(probe)
     return p

@@ -340,3 +340,13 @@ def test_a_viewer_that_stops_reading_is_given_up_on_with_a_warning(run_cli, tmp_
     assert proc.stderr.count("\n") == 1 and "warning: live viewer" in proc.stderr, proc.stderr
     assert (tmp_path / "x.rrd").stat().st_size > 0
     assert [p.name for p in tmp_path.iterdir()] == ["x.rrd"]
+
+
+def test_an_unwritable_default_recording_names_it_and_the_ways_around(cli, tmp_path):
+    """No --rrd and the default folder unusable (here `recordings` is a plain file): exit 2,
+    one line naming the default path and suggesting --rrd PATH or --no-rrd."""
+    (tmp_path / "recordings").write_text("not a folder")
+    rc, out, err = cli(["run", STEP_SCENARIO])
+    assert_bad_input(rc, out, err, "--rrd")
+    assert "recordings/welding-step-rcsmflc.rrd" in err
+    assert "--rrd PATH" in err and "--no-rrd" in err
