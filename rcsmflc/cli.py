@@ -7,9 +7,10 @@ viewer (see :mod:`rcsmflc.recording`).
 
 Exit status: 0 when the run completed (converged or not), 2 for bad input (one line on
 stderr naming the field; nothing run, nothing written), 1 when the run itself failed (a
-plant fault, a numerical error), 130 when interrupted (Ctrl-C).  A run that fails or is
-interrupted still writes its recording with what ran so far, and says so; an interrupted
-write leaves no file.
+plant fault, a numerical error), 130 when interrupted (Ctrl-C), 143 when terminated
+(SIGTERM, handled as Ctrl-C), 141 when stdout was closed early (``| head``: silently, as
+a command killed by SIGPIPE).  A run that fails or is interrupted still writes its
+recording with what ran so far, and says so; an interrupted write leaves no file.
 """
 
 from __future__ import annotations
@@ -17,7 +18,9 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import signal
 import sys
+import threading
 import time
 from typing import TextIO
 
@@ -29,6 +32,14 @@ from .plant import PlantFault
 
 #: exit status after Ctrl-C (128 + SIGINT, as a shell reports it)
 EXIT_INTERRUPTED = 130
+#: exit status after SIGTERM (128 + SIGTERM): stopped as by Ctrl-C, but a shell, a service
+#: manager or a batch system that sent SIGTERM sees its own signal in the status
+EXIT_TERMINATED = 143
+#: exit status when stdout was closed before the output was complete (128 + SIGPIPE: what
+#: a shell reports for a command killed by SIGPIPE, e.g. ``seq 1000000 | head -1``)
+EXIT_BROKEN_PIPE = 141
+#: the signals that stop a command the way Ctrl-C does
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 #: progress is shown only for runs that last longer than this, s (short runs stay silent)
 PROGRESS_AFTER_S = 2.0
 #: columns of the comparison table, per phase: (JSON key, header)
@@ -88,26 +99,100 @@ def _parser() -> argparse.ArgumentParser:
     return ap
 
 
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised as a KeyboardInterrupt: every cleanup of an interrupted run (the
+    runner keeping the samples so far, the removal of an unfinished recording file) runs
+    for it as it does for Ctrl-C."""
+
+
+class _Stop:
+    """What the signal handler knows: which signal stopped the command, and whether its
+    outcome is decided (the output complete), after which a signal changes nothing."""
+
+    signum: int | None = None
+    decided = False
+
+
+def _on_stop_signal(signum, frame) -> None:
+    if _Stop.decided:
+        return
+    _Stop.signum = signum
+    raise KeyboardInterrupt if signum == signal.SIGINT else Terminated
+
+
+def _interrupted_status() -> int:
+    return EXIT_TERMINATED if _Stop.signum == signal.SIGTERM else EXIT_INTERRUPTED
+
+
+def _interrupted() -> str:
+    """How the messages name the stop: ``interrupted`` (Ctrl-C) or ``terminated (SIGTERM)``."""
+    return "terminated (SIGTERM)" if _Stop.signum == signal.SIGTERM else "interrupted"
+
+
 def main(argv: list[str] | None = None) -> int:
-    args = _parser().parse_args(argv)
+    """Run the command line ``argv`` (default: ``sys.argv[1:]``); returns the exit status.
+
+    SIGINT and SIGTERM get one handler, installed here (not at import) and restored on
+    return.  With ``argv`` None this is the command itself, about to exit: the two signals
+    are then left ignored, since the interpreter's shutdown (tens of ms with Rerun loaded)
+    would otherwise restore their default action, and a Ctrl-C after a complete run
+    would kill the process by the signal instead of its exit status.
+    """
+    _Stop.signum, _Stop.decided = None, False
+    handled = threading.current_thread() is threading.main_thread()  # signal.signal's rule
+    previous = [signal.signal(sig, _on_stop_signal) for sig in STOP_SIGNALS] if handled else []
     try:
+        return _main(argv)
+    except KeyboardInterrupt:  # a second signal while the first one's outcome was reported
+        return _interrupted_status()
+    finally:
+        _Stop.decided = True
+        for sig, old in zip(STOP_SIGNALS, previous):
+            signal.signal(sig, signal.SIG_IGN if argv is None else old)
+
+
+def _main(argv: list[str] | None) -> int:
+    try:
+        args = _parser().parse_args(argv)
         if args.command == "list":
-            return _list()
-        if args.command == "compare":
-            return _compare(args)
-        return _run(args)
+            status = _list()
+        elif args.command == "compare":
+            status = _compare(args)
+        else:
+            status = _run(args)
+        # Decided before the last flush: what is printed is complete once written (a pipe
+        # buffers it), and a reader that sees it and signals at once changes nothing.
+        _Stop.decided = True
+        sys.stdout.flush()
+        return status
+    except SystemExit as exc:  # argparse, and _write's statuses
+        return exc.code if isinstance(exc.code, int) else 0 if exc.code is None else 1
     except ConfigError as exc:
         print(f"rcsmflc: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
-        print("rcsmflc: interrupted", file=sys.stderr)
-        return EXIT_INTERRUPTED
+        print(f"rcsmflc: {_interrupted()}", file=sys.stderr)
+        return _interrupted_status()
+    except BrokenPipeError:  # the reader left (`| head`): nothing more to say to anyone
+        _discard_stdout()
+        return EXIT_BROKEN_PIPE
     except Exception as exc:  # a bug, not bad input: one line, exit 1 (RCSMFLC_DEBUG=1 re-raises)
         if os.environ.get("RCSMFLC_DEBUG"):
             raise
         print(f"rcsmflc: run failed: internal error {type(exc).__name__}: {exc} "
               f"(set RCSMFLC_DEBUG=1 for the traceback)", file=sys.stderr)
         return 1
+
+
+def _discard_stdout() -> None:
+    """Point stdout's descriptor at /dev/null: the interpreter's last flush of what is
+    still buffered would fail on the closed pipe again, with a message on stderr."""
+    try:
+        fd = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(fd, sys.stdout.fileno())
+        os.close(fd)
+    except (OSError, ValueError):  # no descriptor (a captured stream): nothing to flush
+        pass
 
 
 def _list() -> int:
@@ -187,20 +272,21 @@ def _recording_target(args, scenario_name: str, controller: str):
 
 
 def _write(results, path, viewers, names=None) -> str | None:
-    """Write the recording; on Ctrl-C while writing, no file and exit 130 (via main)."""
+    """Write the recording; on Ctrl-C (SIGTERM) while writing, no file and exit 130 (143)."""
     if path is None and not viewers.any:
         return None
-    from . import recording  # imports Rerun: only when there is something to write
+    try:  # the import too: it takes 0.35 s, long enough for a Ctrl-C to land in it
+        from . import recording  # imports Rerun: only when there is something to write
 
-    try:
-        recording.write(results, path, viewers, names)
+        try:
+            recording.write(results, path, viewers, names)
+        except recording.RecordingError as exc:
+            print(f"rcsmflc: error: {exc} (no file written)", file=sys.stderr)
+            raise SystemExit(1) from None
     except KeyboardInterrupt:
-        print("rcsmflc: interrupted while writing the recording: no file written",
+        print(f"rcsmflc: {_interrupted()} while writing the recording: no file written",
               file=sys.stderr)
-        raise SystemExit(EXIT_INTERRUPTED) from None
-    except recording.RecordingError as exc:
-        print(f"rcsmflc: error: {exc} (no file written)", file=sys.stderr)
-        raise SystemExit(1) from None
+        raise SystemExit(_interrupted_status()) from None
     return None if path is None else str(path)
 
 
@@ -247,9 +333,9 @@ def _run(args) -> int:
     if result.error is not None:
         note = (f"; recording with what ran so far: {where}" if where else "")
         if result.interrupted:
-            print(f"rcsmflc: interrupted at t = {result.summary['sim_time_s']:.3f} s{note}",
+            print(f"rcsmflc: {_interrupted()} at t = {result.summary['sim_time_s']:.3f} s{note}",
                   file=sys.stderr)
-            return EXIT_INTERRUPTED
+            return _interrupted_status()
         print(f"rcsmflc: run failed: {result.error}{note}", file=sys.stderr)
         return 1
     if args.json:
@@ -365,9 +451,9 @@ def _compare(args) -> int:
     data = compare_data(scn0, done, results, where)
     if interrupted:
         note = f"; recording with the runs so far: {where}" if where else ""
-        print(f"rcsmflc: interrupted after {len(done)} of {len(names)} controllers{note}",
+        print(f"rcsmflc: {_interrupted()} after {len(done)} of {len(names)} controllers{note}",
               file=sys.stderr)
-        return EXIT_INTERRUPTED
+        return _interrupted_status()
     if args.json:
         print(json.dumps(data))
     else:

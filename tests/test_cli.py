@@ -10,7 +10,11 @@ from __future__ import annotations
 
 import json
 import math
+import os
+import signal
 import socket
+import subprocess
+import sys
 import time
 
 import pytest
@@ -350,3 +354,61 @@ def test_an_unwritable_default_recording_names_it_and_the_ways_around(cli, tmp_p
     assert_bad_input(rc, out, err, "--rrd")
     assert "recordings/welding-step-rcsmflc.rrd" in err
     assert "--rrd PATH" in err and "--no-rrd" in err
+
+
+# -- signals and a closed stdout, in a real process ---------------------------------------------
+def cli_process(args: list[str], cwd) -> subprocess.Popen:
+    """``python -m rcsmflc.cli ARGS...`` started in ``cwd``, stdout and stderr piped."""
+    return subprocess.Popen([sys.executable, "-m", "rcsmflc.cli", *args], cwd=cwd,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def test_sigterm_while_writing_exits_143_and_leaves_no_file(tmp_path):
+    """SIGTERM while the recording is written (its hidden temporary file exists) is handled
+    as Ctrl-C: exit 143, one line saying so, and neither the file nor the temporary file."""
+    proc = cli_process(["run", "rover-uphill", "--rrd", "x.rrd", "--quiet"], tmp_path)
+    try:
+        deadline = time.monotonic() + 60
+        while not any(n.endswith(".tmp") for n in os.listdir(tmp_path)):
+            assert proc.poll() is None and time.monotonic() < deadline, "no temporary file seen"
+            time.sleep(0.001)
+        proc.send_signal(signal.SIGTERM)
+        out, err = proc.communicate(timeout=60)
+    finally:
+        proc.kill()
+    assert proc.returncode == 143, err
+    assert err.strip().splitlines() == [
+        "rcsmflc: terminated (SIGTERM) while writing the recording: no file written"]
+    assert out == "" and os.listdir(tmp_path) == []
+
+
+def test_ctrl_c_after_the_output_is_complete_leaves_the_exit_status_0(tmp_path):
+    """SIGINT 20 ms after the last line of a complete run arrives, in the interpreter's
+    shutdown (tens of ms with Rerun loaded): exit 0, not killed by the signal, nothing on
+    stderr."""
+    proc = cli_process(["run", STEP_SCENARIO, "--rrd", "x.rrd", "--json"], tmp_path)
+    try:
+        line = proc.stdout.readline()
+        time.sleep(0.02)
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=60)
+    finally:
+        proc.kill()
+    assert json.loads(line)["scenario"] == STEP_SCENARIO
+    assert proc.returncode == 0, (proc.returncode, err)
+    assert err == "" and out == ""
+
+
+def test_a_closed_stdout_exits_141_silently(tmp_path):
+    """stdout closed before the table is printed (as by `| head -1`): exit 141 (128 +
+    SIGPIPE), nothing on stderr, the recording written."""
+    proc = cli_process(["run", STEP_SCENARIO, "--rrd", "x.rrd"], tmp_path)
+    proc.stdout.close()
+    try:
+        err = proc.stderr.read()
+        proc.wait(timeout=60)
+    finally:
+        proc.kill()
+    assert proc.returncode == 141, err
+    assert err == ""
+    assert os.listdir(tmp_path) == ["x.rrd"]
