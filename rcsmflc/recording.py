@@ -861,22 +861,30 @@ def _write_file(path: Path, title, rid, bp, results, names) -> None:
         # file made first (mkstemp) and truncated by the sink gets its blocks allocated at
         # close on ext4 (auto_da_alloc), which made unlinking it later 5 ms instead of 0.8.
         tmp = str(path.parent / f".{path.name}.{uuid.uuid4().hex[:16]}.tmp")
-        rec = _stream(title, rid)
-        # The blueprint is the file's first store, so a viewer has the default layout
-        # before any data: a default does not replace a blueprint already active (Rerun's
-        # docs), and a viewer that made its own while loading would keep that.  Sent after
-        # the data, its building would overlap Rerun's encoding, 4-5 ms (measured): not
-        # worth a layout that may not open.
-        rec.set_sinks(rr.FileSink(tmp), default_blueprint=bp)
-        _log_all(rec, results, names)
-        rec.flush()
-        rec.disconnect()  # closes the file: footer and manifest written
-        del rec
+        with _RerunLog() as log:
+            failure = None
+            try:
+                rec = _stream(title, rid)
+                # The blueprint is the file's first store, so a viewer has the default
+                # layout before any data: a default does not replace a blueprint already
+                # active (Rerun's docs), and a viewer that made its own while loading would
+                # keep that.  Sent after the data, its building would overlap Rerun's
+                # encoding, 4-5 ms (measured): not worth a layout that may not open.
+                rec.set_sinks(rr.FileSink(tmp), default_blueprint=bp)
+                _log_all(rec, results, names)
+                rec.flush()
+                rec.disconnect()  # closes the file: footer and manifest written
+            except Exception as exc:  # an OS error or rejected data: said below, in one line
+                failure = str(exc)  # (the exception goes at the block's end, and its frames)
+            rec = None  # dropped while Rerun's log is caught: a failed sink logs once more
+        if failure is not None:
+            raise RecordingError(f"cannot write the recording {path}: {log.cause() or failure}")
+        log.pass_on()
         _replace(tmp, path)
         tmp = None
-    except KeyboardInterrupt:
+    except (KeyboardInterrupt, RecordingError):
         raise
-    except Exception as exc:  # an OS error or rejected data: say so, leave nothing
+    except Exception as exc:  # an OS error: say so, leave nothing
         raise RecordingError(f"cannot write the recording {path}: {exc}") from exc
     finally:
         if tmp is not None:
@@ -884,6 +892,63 @@ def _write_file(path: Path, title, rid, bp, results, names) -> None:
                 os.unlink(tmp)
             except OSError:
                 pass
+
+
+class _RerunLog:
+    """Rerun's own log lines (stderr, with colour codes) caught in a temporary file while
+    the file is written: a failed write is then one ``rcsmflc:`` line, its cause taken
+    from them (Rerun's exception says only "File-writer thread shut down prematurely",
+    its log "No space left on device").  After a success (or a Ctrl-C) they are passed on.
+
+    Rerun has no API for its log level and reads ``RUST_LOG`` once, at import: setting
+    that would silence it for the whole process, so stderr's descriptor is redirected
+    instead, for the write only (two ``dup2`` calls; nothing per sample).
+    """
+
+    text = ""
+
+    def __enter__(self) -> _RerunLog:
+        import sys
+        import tempfile
+
+        self._saved = None
+        if sys.stderr is None:  # no stderr (closed): nothing to keep clean
+            return self
+        try:
+            sys.stderr.flush()
+            self._saved = os.dup(2)
+            self._file = tempfile.TemporaryFile()  # in the system's temp folder
+        except OSError:  # no temp file: Rerun's lines are not caught
+            if self._saved is not None:
+                os.close(self._saved)
+                self._saved = None
+            return self
+        os.dup2(self._file.fileno(), 2)
+        return self
+
+    def __exit__(self, kind, *_) -> None:
+        if self._saved is None:
+            return
+        os.dup2(self._saved, 2)
+        os.close(self._saved)
+        self._file.seek(0)
+        self.text = self._file.read().decode("utf-8", "replace")
+        self._file.close()
+        if kind is not None:
+            self.pass_on()
+
+    def pass_on(self) -> None:
+        if self.text:
+            os.write(2, self.text.encode())
+
+    def cause(self) -> str | None:
+        """The last part of the first error Rerun logged (the OS's reason, usually)."""
+        import re
+
+        for line in re.sub(r"\x1b\[[0-9;]*m", "", self.text).splitlines():
+            if " ERROR " in line:
+                return line.rsplit(": ", 1)[-1].strip()
+        return None
 
 
 def _replace(tmp: str, path: Path) -> None:

@@ -412,3 +412,29 @@ def test_a_closed_stdout_exits_141_silently(tmp_path):
     assert proc.returncode == 141, err
     assert err == ""
     assert os.listdir(tmp_path) == ["x.rrd"]
+
+
+@pytest.fixture
+def full_disk(tmp_path):
+    """A 64 KB tmpfs mounted in tmp_path (root only; skipped elsewhere), unmounted after."""
+    mnt = tmp_path / "full"
+    mnt.mkdir()
+    if os.geteuid() != 0 or subprocess.run(["mount", "-t", "tmpfs", "-o", "size=64k", "tmpfs",
+                                            str(mnt)], capture_output=True).returncode != 0:
+        pytest.skip("mounting a small tmpfs needs root")
+    try:
+        yield mnt
+    finally:
+        subprocess.run(["umount", str(mnt)], check=True)
+
+
+def test_a_full_disk_is_one_line_naming_the_cause_and_leaves_no_file(full_disk):
+    """A recording that does not fit on its file system: exit 1, one stderr line (no log
+    lines of Rerun's own, no colour codes) that names the OS's reason, and no file at all."""
+    proc = cli_process(["run", STEP_SCENARIO, "--rrd", str(full_disk / "x.rrd"), "--quiet"],
+                       full_disk.parent)
+    out, err = proc.communicate(timeout=60)
+    assert proc.returncode == 1, err
+    assert err.count("\n") == 1 and "\x1b" not in err, err
+    assert err.startswith("rcsmflc: error:") and "No space left on device" in err
+    assert os.listdir(full_disk) == []
