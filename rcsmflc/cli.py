@@ -283,6 +283,11 @@ def _write(results, path, viewers, names=None) -> str | None:
         except recording.RecordingError as exc:
             print(f"rcsmflc: error: {exc} (no file written)", file=sys.stderr)
             raise SystemExit(1) from None
+        except recording.LiveInterrupted:
+            done = f"; recording: {path}" if path is not None else ""
+            print(f"rcsmflc: {_interrupted()} while sending to the live viewer{done}",
+                  file=sys.stderr)
+            raise SystemExit(_interrupted_status()) from None
     except KeyboardInterrupt:
         print(f"rcsmflc: {_interrupted()} while writing the recording: no file written",
               file=sys.stderr)

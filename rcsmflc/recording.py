@@ -813,6 +813,10 @@ class RecordingError(RuntimeError):
     """The recording could not be written (no file was left at the target)."""
 
 
+class LiveInterrupted(KeyboardInterrupt):
+    """Ctrl-C while the recording went to a live viewer, after the file was complete."""
+
+
 def write(results: Sequence[RunResult], path: Path | None, viewers: Viewers | None = None,
           names: Sequence[str] | None = None) -> Path | None:
     """Send one run (``names`` None) or a comparison to ``path`` and/or live viewers.
@@ -830,7 +834,8 @@ def write(results: Sequence[RunResult], path: Path | None, viewers: Viewers | No
     RecordingError
         The file could not be written (an OS error, or Rerun rejected the data).
     KeyboardInterrupt
-        Passed on after the temporary file is removed.
+        Passed on after the temporary file is removed; :class:`LiveInterrupted` if it came
+        while sending to a live viewer, the file being complete then.
     """
     viewers = viewers or Viewers()
     first = results[0]
@@ -847,7 +852,10 @@ def write(results: Sequence[RunResult], path: Path | None, viewers: Viewers | No
         if path is not None:
             _write_file(path, title, rid, bp, results, names)
         if viewers.any:
-            _send_live(viewers, title, rid, bp, results, names)
+            try:
+                _send_live(viewers, title, rid, bp, results, names)
+            except KeyboardInterrupt:
+                raise LiveInterrupted from None
     finally:
         rr.set_strict_mode(strict)
     return path

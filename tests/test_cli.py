@@ -15,7 +15,9 @@ import signal
 import socket
 import subprocess
 import sys
+import threading
 import time
+from pathlib import Path
 
 import pytest
 
@@ -315,8 +317,6 @@ def test_a_viewer_that_stops_reading_is_given_up_on_with_a_warning(run_cli, tmp_
     """`--connect` to a server that answers the HTTP/2 handshake and then reads nothing more:
     the run still ends (exit 0, its table printed) after the live send's bound, with one
     warning line, and the --rrd file complete."""
-    import threading
-
     from rcsmflc.recording import LIVE_TIMEOUT_S
 
     server = listener()
@@ -438,3 +438,37 @@ def test_a_full_disk_is_one_line_naming_the_cause_and_leaves_no_file(full_disk):
     assert err.count("\n") == 1 and "\x1b" not in err, err
     assert err.startswith("rcsmflc: error:") and "No space left on device" in err
     assert os.listdir(full_disk) == []
+
+
+def test_ctrl_c_while_sending_to_a_live_viewer_keeps_the_complete_file(tmp_path):
+    """Ctrl-C while the recording goes to a viewer that reads nothing (the file is written
+    first): exit 130, one line saying so and naming the file, which is complete."""
+    with listener() as server:
+        def answer_the_handshake_only() -> None:
+            try:
+                conn, _ = server.accept()
+            except OSError:
+                return
+            conn.sendall(bytes([0, 0, 0, 4, 0, 0, 0, 0, 0]))  # an empty SETTINGS frame
+            time.sleep(60)
+
+        threading.Thread(target=answer_the_handshake_only, daemon=True).start()
+        proc = cli_process(["run", STEP_SCENARIO, "--rrd", "x.rrd", "--quiet",
+                            "--connect", str(server.getsockname()[1])], tmp_path)
+        try:
+            deadline = time.monotonic() + 30
+            while not (tmp_path / "x.rrd").exists():  # the file is written before the send
+                assert proc.poll() is None and time.monotonic() < deadline
+                time.sleep(0.01)
+            time.sleep(0.5)
+            proc.send_signal(signal.SIGINT)
+            out, err = proc.communicate(timeout=30)
+        finally:
+            proc.kill()
+    assert proc.returncode == 130, err
+    assert err.strip().splitlines() == [
+        "rcsmflc: interrupted while sending to the live viewer; recording: x.rrd"]
+    assert os.listdir(tmp_path) == ["x.rrd"] and out == ""
+    proc = subprocess.run([str(Path(sys.executable).parent / "rerun"), "rrd", "verify",
+                           str(tmp_path / "x.rrd")], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0, proc.stderr
