@@ -883,8 +883,11 @@ def _write_file(path: Path, title, rid, bp, results, names) -> None:
                 rec.flush()
                 rec.disconnect()  # closes the file: footer and manifest written
             except Exception as exc:  # an OS error or rejected data: said below, in one line
-                failure = str(exc)  # (the exception goes at the block's end, and its frames)
-            rec = None  # dropped while Rerun's log is caught: a failed sink logs once more
+                # only its text: the exception's frames hold the stream, and they go at the
+                # end of this block, so the stream is dropped below, while Rerun's log is
+                # still caught (a failed sink logs again when its stream is dropped)
+                failure = str(exc)
+            rec = None
         if failure is not None:
             raise RecordingError(f"cannot write the recording {path}: {log.cause() or failure}")
         log.pass_on()

@@ -112,9 +112,14 @@ def _probe(url: str, timeout_s: float = 1.0) -> str | None:
     u = urlparse(url)
     port = u.port or (443 if u.scheme == "rerun+https" else DEFAULT_GRPC_PORT)
     try:
-        with socket.create_connection((u.hostname, port), timeout=timeout_s) as s:
-            if u.scheme == "rerun+https":
-                return None  # TLS: no plain-text handshake to try; a listener will do
+        s = socket.create_connection((u.hostname, port), timeout=timeout_s)
+    except OSError:
+        return f"no Rerun viewer listens at {url} (start one with `rerun`)"
+    not_rerun = f"something listens at {url} but it is not a Rerun viewer"
+    with s:
+        if u.scheme in ("rerun", "rerun+https"):
+            return None  # TLS: no plain-text handshake to try; a listener will do
+        try:
             s.sendall(_H2_HELLO)
             head = b""
             while len(head) < 9:
@@ -122,12 +127,12 @@ def _probe(url: str, timeout_s: float = 1.0) -> str | None:
                 if not chunk:
                     break
                 head += chunk
-    except TimeoutError:
-        return f"something listens at {url} but it is not a Rerun viewer (no gRPC answer in {timeout_s:g} s)"
-    except OSError:
-        return f"no Rerun viewer listens at {url} (start one with `rerun`)"
+        except TimeoutError:
+            return f"{not_rerun} (no gRPC answer in {timeout_s:g} s)"
+        except OSError as exc:
+            return f"{not_rerun} ({exc.strerror or exc})"
     if len(head) < 9 or head[3] != 4:  # frame type 4: SETTINGS
-        return f"something listens at {url} but it is not a Rerun viewer (no gRPC answer)"
+        return f"{not_rerun} (no gRPC answer)"
     return None
 
 
