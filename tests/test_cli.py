@@ -267,6 +267,13 @@ def test_different_seed_gives_different_figures_with_noise(cli_json):
     assert a["phases"][0]["iae"] != b["phases"][0]["iae"]
 
 
+def assert_rrd_complete(path: Path) -> None:
+    """`rerun rrd verify` accepts the file (footer and manifest written)."""
+    proc = subprocess.run([str(Path(sys.executable).parent / "rerun"), "rrd", "verify",
+                           str(path)], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0, proc.stderr
+
+
 # -- recording targets: checked before anything runs ---------------------------------------------
 def listener() -> socket.socket:
     """A plain TCP socket listening on a free port of 127.0.0.1 (it never answers)."""
@@ -342,8 +349,8 @@ def test_a_viewer_that_stops_reading_is_given_up_on_with_a_warning(run_cli, tmp_
     assert proc.returncode == 0, proc.stderr
     assert "final|e|" in proc.stdout
     assert proc.stderr.count("\n") == 1 and "warning: live viewer" in proc.stderr, proc.stderr
-    assert (tmp_path / "x.rrd").stat().st_size > 0
     assert [p.name for p in tmp_path.iterdir()] == ["x.rrd"]
+    assert_rrd_complete(tmp_path / "x.rrd")
 
 
 def test_an_unwritable_default_recording_names_it_and_the_ways_around(cli, tmp_path):
@@ -469,6 +476,4 @@ def test_ctrl_c_while_sending_to_a_live_viewer_keeps_the_complete_file(tmp_path)
     assert err.strip().splitlines() == [
         "rcsmflc: interrupted while sending to the live viewer; recording: x.rrd"]
     assert os.listdir(tmp_path) == ["x.rrd"] and out == ""
-    proc = subprocess.run([str(Path(sys.executable).parent / "rerun"), "rrd", "verify",
-                           str(tmp_path / "x.rrd")], capture_output=True, text=True, timeout=60)
-    assert proc.returncode == 0, proc.stderr
+    assert_rrd_complete(tmp_path / "x.rrd")
