@@ -283,9 +283,11 @@ def _write(results, path, viewers, names=None) -> str | None:
         except recording.RecordingError as exc:
             print(f"rcsmflc: error: {exc} (no file written)", file=sys.stderr)
             raise SystemExit(1) from None
+        except recording.LiveError as exc:  # the file, if any, is complete: say where
+            print(f"rcsmflc: error: {exc}{_kept(path)}", file=sys.stderr)
+            raise SystemExit(1) from None
         except recording.LiveInterrupted:
-            done = f"; recording: {path}" if path is not None else ""
-            print(f"rcsmflc: {_interrupted()} while sending to the live viewer{done}",
+            print(f"rcsmflc: {_interrupted()} while sending to the live viewer{_kept(path)}",
                   file=sys.stderr)
             raise SystemExit(_interrupted_status()) from None
     except KeyboardInterrupt:
@@ -293,6 +295,11 @@ def _write(results, path, viewers, names=None) -> str | None:
               file=sys.stderr)
         raise SystemExit(_interrupted_status()) from None
     return None if path is None else str(path)
+
+
+def _kept(path) -> str:
+    """``; recording: PATH`` when a file was written before a live viewer failed."""
+    return f"; recording: {path}" if path is not None else ""
 
 
 def _serve_forever(viewers) -> None:

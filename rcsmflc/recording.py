@@ -817,6 +817,10 @@ class LiveInterrupted(KeyboardInterrupt):
     """Ctrl-C while the recording went to a live viewer, after the file was complete."""
 
 
+class LiveError(RuntimeError):
+    """The web viewer could not be served (after the file, if any, was complete)."""
+
+
 def write(results: Sequence[RunResult], path: Path | None, viewers: Viewers | None = None,
           names: Sequence[str] | None = None) -> Path | None:
     """Send one run (``names`` None) or a comparison to ``path`` and/or live viewers.
@@ -833,6 +837,8 @@ def write(results: Sequence[RunResult], path: Path | None, viewers: Viewers | No
     ------
     RecordingError
         The file could not be written (an OS error, or Rerun rejected the data).
+    LiveError
+        ``--serve``'s web viewer could not be started (its port taken during the run).
     KeyboardInterrupt
         Passed on after the temporary file is removed; :class:`LiveInterrupted` if it came
         while sending to a live viewer, the file being complete then.
@@ -991,8 +997,11 @@ def _send_live(viewers: Viewers, title, rid, bp, results, names) -> None:
         live = _stream(title, rid)
         live.set_sinks(server, default_blueprint=bp)
         _log_all(live, results, names)
-        rr.serve_web_viewer(web_port=viewers.web_port, open_browser=False,
-                            connect_to=server.uri)
+        try:
+            rr.serve_web_viewer(web_port=viewers.web_port, open_browser=False,
+                                connect_to=server.uri)
+        except RuntimeError as exc:  # the port was taken since targets checked it
+            raise LiveError(f"--web-port: cannot serve on port {viewers.web_port}: {exc}") from None
         viewers.live = live  # the caller keeps it (and so the server) alive while serving
     if viewers.connect is not None:
         _send_bounded(viewers.connect, title, rid, bp, results, names)

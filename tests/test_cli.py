@@ -477,3 +477,28 @@ def test_ctrl_c_while_sending_to_a_live_viewer_keeps_the_complete_file(tmp_path)
         "rcsmflc: interrupted while sending to the live viewer; recording: x.rrd"]
     assert os.listdir(tmp_path) == ["x.rrd"] and out == ""
     assert_rrd_complete(tmp_path / "x.rrd")
+
+
+def test_a_web_port_taken_during_the_run_is_one_line_naming_it_and_the_file(tmp_path):
+    """`--serve` whose web port is taken after the check (while the file is written): exit
+    1, one line naming --web-port and the recording, which is complete."""
+    with listener() as grpc, listener() as web:
+        ports = [str(grpc.getsockname()[1]), str(web.getsockname()[1])]
+    proc = cli_process(["run", "rover-uphill", "--rrd", "x.rrd", "--quiet", "--serve",
+                        "--grpc-port", ports[0], "--web-port", ports[1]], tmp_path)
+    try:
+        deadline = time.monotonic() + 60
+        while not any(n.endswith(".tmp") for n in os.listdir(tmp_path)):  # checked, running
+            assert proc.poll() is None and time.monotonic() < deadline, "no temporary file seen"
+            time.sleep(0.001)
+        with socket.socket() as taker:
+            taker.bind(("127.0.0.1", int(ports[1])))
+            taker.listen()
+            out, err = proc.communicate(timeout=60)
+    finally:
+        proc.kill()
+    assert proc.returncode == 1, err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and "--web-port" in lines[0] and "recording: x.rrd" in lines[0], err
+    assert "internal error" not in err
+    assert_rrd_complete(tmp_path / "x.rrd")
