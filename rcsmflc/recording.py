@@ -813,6 +813,14 @@ class RecordingError(RuntimeError):
     """The recording could not be written (no file was left at the target)."""
 
 
+class LiveInterrupted(KeyboardInterrupt):
+    """Ctrl-C while the recording went to a live viewer, after the file was complete."""
+
+
+class LiveError(RuntimeError):
+    """The web viewer could not be served (after the file, if any, was complete)."""
+
+
 def write(results: Sequence[RunResult], path: Path | None, viewers: Viewers | None = None,
           names: Sequence[str] | None = None) -> Path | None:
     """Send one run (``names`` None) or a comparison to ``path`` and/or live viewers.
@@ -829,8 +837,11 @@ def write(results: Sequence[RunResult], path: Path | None, viewers: Viewers | No
     ------
     RecordingError
         The file could not be written (an OS error, or Rerun rejected the data).
+    LiveError
+        ``--serve``'s web viewer could not be started (its port taken during the run).
     KeyboardInterrupt
-        Passed on after the temporary file is removed.
+        Passed on after the temporary file is removed; :class:`LiveInterrupted` if it came
+        while sending to a live viewer, the file being complete then.
     """
     viewers = viewers or Viewers()
     first = results[0]
@@ -847,7 +858,10 @@ def write(results: Sequence[RunResult], path: Path | None, viewers: Viewers | No
         if path is not None:
             _write_file(path, title, rid, bp, results, names)
         if viewers.any:
-            _send_live(viewers, title, rid, bp, results, names)
+            try:
+                _send_live(viewers, title, rid, bp, results, names)
+            except KeyboardInterrupt:
+                raise LiveInterrupted from None
     finally:
         rr.set_strict_mode(strict)
     return path
@@ -861,22 +875,33 @@ def _write_file(path: Path, title, rid, bp, results, names) -> None:
         # file made first (mkstemp) and truncated by the sink gets its blocks allocated at
         # close on ext4 (auto_da_alloc), which made unlinking it later 5 ms instead of 0.8.
         tmp = str(path.parent / f".{path.name}.{uuid.uuid4().hex[:16]}.tmp")
-        rec = _stream(title, rid)
-        # The blueprint is the file's first store, so a viewer has the default layout
-        # before any data: a default does not replace a blueprint already active (Rerun's
-        # docs), and a viewer that made its own while loading would keep that.  Sent after
-        # the data, its building would overlap Rerun's encoding, 4-5 ms (measured): not
-        # worth a layout that may not open.
-        rec.set_sinks(rr.FileSink(tmp), default_blueprint=bp)
-        _log_all(rec, results, names)
-        rec.flush()
-        rec.disconnect()  # closes the file: footer and manifest written
-        del rec
+        with _RerunLog() as log:
+            failure = None
+            try:
+                rec = _stream(title, rid)
+                # The blueprint is the file's first store, so a viewer has the default
+                # layout before any data: a default does not replace a blueprint already
+                # active (Rerun's docs), and a viewer that made its own while loading would
+                # keep that.  Sent after the data, its building would overlap Rerun's
+                # encoding, 4-5 ms (measured): not worth a layout that may not open.
+                rec.set_sinks(rr.FileSink(tmp), default_blueprint=bp)
+                _log_all(rec, results, names)
+                rec.flush()
+                rec.disconnect()  # closes the file: footer and manifest written
+            except Exception as exc:  # an OS error or rejected data: said below, in one line
+                # only its text: the exception's frames hold the stream, and they go at the
+                # end of this block, so the stream is dropped below, while Rerun's log is
+                # still caught (a failed sink logs again when its stream is dropped)
+                failure = str(exc)
+            rec = None
+        if failure is not None:
+            raise RecordingError(f"cannot write the recording {path}: {log.cause() or failure}")
+        log.pass_on()
         _replace(tmp, path)
         tmp = None
-    except KeyboardInterrupt:
+    except (KeyboardInterrupt, RecordingError):
         raise
-    except Exception as exc:  # an OS error or rejected data: say so, leave nothing
+    except Exception as exc:  # an OS error: say so, leave nothing
         raise RecordingError(f"cannot write the recording {path}: {exc}") from exc
     finally:
         if tmp is not None:
@@ -884,6 +909,63 @@ def _write_file(path: Path, title, rid, bp, results, names) -> None:
                 os.unlink(tmp)
             except OSError:
                 pass
+
+
+class _RerunLog:
+    """Rerun's own log lines (stderr, with colour codes) caught in a temporary file while
+    the file is written: a failed write is then one ``rcsmflc:`` line, its cause taken
+    from them (Rerun's exception says only "File-writer thread shut down prematurely",
+    its log "No space left on device").  After a success (or a Ctrl-C) they are passed on.
+
+    Rerun has no API for its log level and reads ``RUST_LOG`` once, at import: setting
+    that would silence it for the whole process, so stderr's descriptor is redirected
+    instead, for the write only (two ``dup2`` calls; nothing per sample).
+    """
+
+    text = ""
+
+    def __enter__(self) -> _RerunLog:
+        import sys
+        import tempfile
+
+        self._saved = None
+        if sys.stderr is None:  # no stderr (closed): nothing to keep clean
+            return self
+        try:
+            sys.stderr.flush()
+            self._saved = os.dup(2)
+            self._file = tempfile.TemporaryFile()  # in the system's temp folder
+        except OSError:  # no temp file: Rerun's lines are not caught
+            if self._saved is not None:
+                os.close(self._saved)
+                self._saved = None
+            return self
+        os.dup2(self._file.fileno(), 2)
+        return self
+
+    def __exit__(self, kind, *_) -> None:
+        if self._saved is None:
+            return
+        os.dup2(self._saved, 2)
+        os.close(self._saved)
+        self._file.seek(0)
+        self.text = self._file.read().decode("utf-8", "replace")
+        self._file.close()
+        if kind is not None:
+            self.pass_on()
+
+    def pass_on(self) -> None:
+        if self.text:
+            os.write(2, self.text.encode())
+
+    def cause(self) -> str | None:
+        """The last part of the first error Rerun logged (the OS's reason, usually)."""
+        import re
+
+        for line in re.sub(r"\x1b\[[0-9;]*m", "", self.text).splitlines():
+            if " ERROR " in line:
+                return line.rsplit(": ", 1)[-1].strip()
+        return None
 
 
 def _replace(tmp: str, path: Path) -> None:
@@ -901,29 +983,72 @@ def _replace(tmp: str, path: Path) -> None:
     os.replace(tmp, path)
 
 
+#: how long a live viewer gets to take the whole recording, s, before it is given up on:
+#: ample (a rover comparison takes under 1 s) and under the 10 s after which Rerun prints
+#: a warning of its own about a slow flush
+LIVE_TIMEOUT_S = 8.0
+
+
 def _send_live(viewers: Viewers, title, rid, bp, results, names) -> None:
     # A separate stream with the same recording id: a slow or missing viewer can neither
     # delay nor spoil the file, and --serve keeps its server after the file is closed.
-    sinks = []
-    if viewers.connect is not None:
-        sinks.append(rr.GrpcSink(viewers.connect))
-    server = None
     if viewers.serve:
         server = rr.GrpcServerSink(port=viewers.grpc_port)
-        sinks.append(server)
-    live = _stream(title, rid)
-    live.set_sinks(*sinks, default_blueprint=bp)
-    _log_all(live, results, names)
-    try:
-        live.flush(timeout_sec=10.0)
-    except RuntimeError as exc:  # the viewer went away: the file is unaffected
-        print(f"rcsmflc: warning: live viewer: {exc}", flush=True, file=_stderr())
-    if server is not None:
-        rr.serve_web_viewer(web_port=viewers.web_port, open_browser=False,
-                            connect_to=server.uri)
+        live = _stream(title, rid)
+        live.set_sinks(server, default_blueprint=bp)
+        _log_all(live, results, names)
+        try:
+            rr.serve_web_viewer(web_port=viewers.web_port, open_browser=False,
+                                connect_to=server.uri)
+        except RuntimeError as exc:  # the port was taken since targets checked it
+            raise LiveError(f"--web-port: cannot serve on port {viewers.web_port}: {exc}") from None
         viewers.live = live  # the caller keeps it (and so the server) alive while serving
-    else:
-        live.disconnect()
+    if viewers.connect is not None:
+        _send_bounded(viewers.connect, title, rid, bp, results, names)
+
+
+def _send_bounded(url: str, title, rid, bp, results, names) -> None:
+    """Send to the viewer at ``url`` within :data:`LIVE_TIMEOUT_S`, else warn and give up.
+
+    A viewer that stops reading blocks Rerun's logging (its queue is bounded), and its
+    ``disconnect`` and at-exit shutdown wait for the viewer forever (``flush``'s timeout
+    bounds the flush only), so the whole send runs in a daemon thread that this one waits
+    for.  Given up (timeout or Ctrl-C), the thread is left blocked and Rerun's at-exit
+    shutdown unregistered, so the process can still exit; the file, closed before, is
+    unaffected.
+    """
+    import threading
+
+    failure: list[BaseException] = []
+
+    def send() -> None:
+        try:
+            live = _stream(title, rid)
+            live.set_sinks(rr.GrpcSink(url), default_blueprint=bp)
+            _log_all(live, results, names)
+            live.flush(timeout_sec=LIVE_TIMEOUT_S)
+            live.disconnect()
+        except BaseException as exc:  # reported by the waiting thread
+            failure.append(exc)
+
+    worker = threading.Thread(target=send, name="rcsmflc-live-viewer", daemon=True)
+    worker.start()
+    try:
+        worker.join(LIVE_TIMEOUT_S)
+    except BaseException:
+        rr.unregister_shutdown()
+        raise
+    if worker.is_alive():
+        rr.unregister_shutdown()
+        _warn(f"live viewer at {url} did not take the recording within {LIVE_TIMEOUT_S:g} s; "
+              f"gave up on it")
+    elif failure:
+        _warn(f"live viewer at {url}: {failure[0]}")
+
+
+def _warn(message: str) -> None:
+    print(f"rcsmflc: warning: {message} (the recording file is unaffected)", flush=True,
+          file=_stderr())
 
 
 def _stderr():

@@ -10,6 +10,14 @@ from __future__ import annotations
 
 import json
 import math
+import os
+import signal
+import socket
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
 
 import pytest
 
@@ -257,3 +265,240 @@ def test_different_seed_gives_different_figures_with_noise(cli_json):
     b = cli_json(STEP_SCENARIO, *NOISY, "--seed", "4")
     assert a["phases"] != b["phases"]
     assert a["phases"][0]["iae"] != b["phases"][0]["iae"]
+
+
+def assert_rrd_complete(path: Path) -> None:
+    """`rerun rrd verify` accepts the file (footer and manifest written)."""
+    proc = subprocess.run([str(Path(sys.executable).parent / "rerun"), "rrd", "verify",
+                           str(path)], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0, proc.stderr
+
+
+# -- recording targets: checked before anything runs ---------------------------------------------
+def listener() -> socket.socket:
+    """A plain TCP socket listening on a free port of 127.0.0.1 (it never answers)."""
+    s = socket.socket()
+    s.bind(("127.0.0.1", 0))
+    s.listen()
+    return s
+
+
+@pytest.mark.parametrize("addr", ["99999", "0", "rerun+http://127.0.0.1:70000/proxy",
+                                  "rerun+http://127.0.0.1:abc/proxy"])
+def test_connect_to_an_impossible_port_exits_2_naming_connect(cli, tmp_path, addr):
+    """`--connect` with a port outside 1..65535 (bare or in a URL, or not a number) is bad
+    input: exit 2, one line naming --connect, nothing run or written."""
+    rc, out, err = cli(["run", STEP_SCENARIO, "--connect", addr])
+    assert_bad_input(rc, out, err, "--connect")
+    assert "1..65535" in err or "not a number" in err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_connect_to_a_listener_that_is_not_rerun_exits_2_at_once(cli, tmp_path):
+    """`--connect PORT` where a plain TCP listener (not a gRPC server) holds the port: exit 2
+    within the probe's second, one line naming --connect, nothing run or written."""
+    with listener() as s:
+        t0 = time.monotonic()
+        rc, out, err = cli(["run", STEP_SCENARIO, "--connect", str(s.getsockname()[1])])
+    assert time.monotonic() - t0 < 5.0
+    assert_bad_input(rc, out, err, "--connect")
+    assert "not a Rerun viewer" in err
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("flag", ["--web-port", "--grpc-port"])
+def test_serve_on_a_taken_port_exits_2_before_the_run(cli, tmp_path, flag):
+    """`--serve` with its web or gRPC port held by another listener: exit 2 before the run,
+    one line naming the flag (no table printed, nothing written)."""
+    other = "--grpc-port" if flag == "--web-port" else "--web-port"
+    with listener() as s, listener() as free:
+        free_port = str(free.getsockname()[1])
+        free.close()  # a port known to be free, so that only `flag` can fail
+        rc, out, err = cli(["run", STEP_SCENARIO, "--serve", flag, str(s.getsockname()[1]),
+                            other, free_port])
+    assert_bad_input(rc, out, err, flag)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_viewer_that_stops_reading_is_given_up_on_with_a_warning(run_cli, tmp_path):
+    """`--connect` to a server that answers the HTTP/2 handshake and then reads nothing more:
+    the run still ends (exit 0, its table printed) after the live send's bound, with one
+    warning line, and the --rrd file complete."""
+    from rcsmflc.recording import LIVE_TIMEOUT_S
+
+    server = listener()
+
+    def answer_the_handshake_only() -> None:
+        conns = []
+        while True:
+            try:
+                conn, _ = server.accept()
+            except OSError:  # closed by the test
+                return
+            conns.append(conn)
+            conn.sendall(bytes([0, 0, 0, 4, 0, 0, 0, 0, 0]))  # an empty SETTINGS frame
+
+    threading.Thread(target=answer_the_handshake_only, daemon=True).start()
+    t0 = time.monotonic()
+    try:
+        proc = run_cli(["run", STEP_SCENARIO, "--rrd", "x.rrd", "--quiet",
+                        "--connect", str(server.getsockname()[1])])
+    finally:
+        server.close()
+    assert time.monotonic() - t0 < LIVE_TIMEOUT_S + 10.0
+    assert proc.returncode == 0, proc.stderr
+    assert "final|e|" in proc.stdout
+    assert proc.stderr.count("\n") == 1 and "warning: live viewer" in proc.stderr, proc.stderr
+    assert [p.name for p in tmp_path.iterdir()] == ["x.rrd"]
+    assert_rrd_complete(tmp_path / "x.rrd")
+
+
+def test_an_unwritable_default_recording_names_it_and_the_ways_around(cli, tmp_path):
+    """No --rrd and the default folder unusable (here `recordings` is a plain file): exit 2,
+    one line naming the default path and suggesting --rrd PATH or --no-rrd."""
+    (tmp_path / "recordings").write_text("not a folder")
+    rc, out, err = cli(["run", STEP_SCENARIO])
+    assert_bad_input(rc, out, err, "--rrd")
+    assert "recordings/welding-step-rcsmflc.rrd" in err
+    assert "--rrd PATH" in err and "--no-rrd" in err
+
+
+# -- signals and a closed stdout, in a real process ---------------------------------------------
+def cli_process(args: list[str], cwd) -> subprocess.Popen:
+    """``python -m rcsmflc.cli ARGS...`` started in ``cwd``, stdout and stderr piped."""
+    return subprocess.Popen([sys.executable, "-m", "rcsmflc.cli", *args], cwd=cwd,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def test_sigterm_while_writing_exits_143_and_leaves_no_file(tmp_path):
+    """SIGTERM while the recording is written (its hidden temporary file exists) is handled
+    as Ctrl-C: exit 143, one line saying so, and neither the file nor the temporary file."""
+    proc = cli_process(["run", "rover-uphill", "--rrd", "x.rrd", "--quiet"], tmp_path)
+    try:
+        deadline = time.monotonic() + 60
+        while not any(n.endswith(".tmp") for n in os.listdir(tmp_path)):
+            assert proc.poll() is None and time.monotonic() < deadline, "no temporary file seen"
+            time.sleep(0.001)
+        proc.send_signal(signal.SIGTERM)
+        out, err = proc.communicate(timeout=60)
+    finally:
+        proc.kill()
+    assert proc.returncode == 143, err
+    assert err.strip().splitlines() == [
+        "rcsmflc: terminated (SIGTERM) while writing the recording: no file written"]
+    assert out == "" and os.listdir(tmp_path) == []
+
+
+def test_ctrl_c_after_the_output_is_complete_leaves_the_exit_status_0(tmp_path):
+    """SIGINT 20 ms after the last line of a complete run arrives, in the interpreter's
+    shutdown (tens of ms with Rerun loaded): exit 0, not killed by the signal, nothing on
+    stderr."""
+    proc = cli_process(["run", STEP_SCENARIO, "--rrd", "x.rrd", "--json"], tmp_path)
+    try:
+        line = proc.stdout.readline()
+        time.sleep(0.02)
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=60)
+    finally:
+        proc.kill()
+    assert json.loads(line)["scenario"] == STEP_SCENARIO
+    assert proc.returncode == 0, (proc.returncode, err)
+    assert err == "" and out == ""
+
+
+def test_a_closed_stdout_exits_141_silently(tmp_path):
+    """stdout closed before the table is printed (as by `| head -1`): exit 141 (128 +
+    SIGPIPE), nothing on stderr, the recording written."""
+    proc = cli_process(["run", STEP_SCENARIO, "--rrd", "x.rrd"], tmp_path)
+    proc.stdout.close()
+    try:
+        err = proc.stderr.read()
+        proc.wait(timeout=60)
+    finally:
+        proc.kill()
+    assert proc.returncode == 141, err
+    assert err == ""
+    assert os.listdir(tmp_path) == ["x.rrd"]
+
+
+@pytest.fixture
+def full_disk(tmp_path):
+    """A 64 KB tmpfs mounted in tmp_path (root only; skipped elsewhere), unmounted after."""
+    mnt = tmp_path / "full"
+    mnt.mkdir()
+    if os.geteuid() != 0 or subprocess.run(["mount", "-t", "tmpfs", "-o", "size=64k", "tmpfs",
+                                            str(mnt)], capture_output=True).returncode != 0:
+        pytest.skip("mounting a small tmpfs needs root")
+    try:
+        yield mnt
+    finally:
+        subprocess.run(["umount", str(mnt)], check=True)
+
+
+def test_a_full_disk_is_one_line_naming_the_cause_and_leaves_no_file(full_disk):
+    """A recording that does not fit on its file system: exit 1, one stderr line (no log
+    lines of Rerun's own, no colour codes) that names the OS's reason, and no file at all."""
+    proc = cli_process(["run", STEP_SCENARIO, "--rrd", str(full_disk / "x.rrd"), "--quiet"],
+                       full_disk.parent)
+    out, err = proc.communicate(timeout=60)
+    assert proc.returncode == 1, err
+    assert err.count("\n") == 1 and "\x1b" not in err, err
+    assert err.startswith("rcsmflc: error:") and "No space left on device" in err
+    assert os.listdir(full_disk) == []
+
+
+def test_ctrl_c_while_sending_to_a_live_viewer_keeps_the_complete_file(tmp_path):
+    """Ctrl-C while the recording goes to a viewer that reads nothing (the file is written
+    first): exit 130, one line saying so and naming the file, which is complete."""
+    with listener() as server:
+        def answer_the_handshake_only() -> None:
+            try:
+                conn, _ = server.accept()
+            except OSError:
+                return
+            conn.sendall(bytes([0, 0, 0, 4, 0, 0, 0, 0, 0]))  # an empty SETTINGS frame
+            time.sleep(60)
+
+        threading.Thread(target=answer_the_handshake_only, daemon=True).start()
+        proc = cli_process(["run", STEP_SCENARIO, "--rrd", "x.rrd", "--quiet",
+                            "--connect", str(server.getsockname()[1])], tmp_path)
+        try:
+            deadline = time.monotonic() + 30
+            while not (tmp_path / "x.rrd").exists():  # the file is written before the send
+                assert proc.poll() is None and time.monotonic() < deadline
+                time.sleep(0.01)
+            time.sleep(0.5)
+            proc.send_signal(signal.SIGINT)
+            out, err = proc.communicate(timeout=30)
+        finally:
+            proc.kill()
+    assert proc.returncode == 130, err
+    assert err.strip().splitlines() == [
+        "rcsmflc: interrupted while sending to the live viewer; recording: x.rrd"]
+    assert os.listdir(tmp_path) == ["x.rrd"] and out == ""
+    assert_rrd_complete(tmp_path / "x.rrd")
+
+
+def test_a_web_port_taken_during_the_run_is_one_line_naming_it_and_the_file(tmp_path):
+    """`--serve` whose web port is taken after the check (while the file is written): exit
+    1, one line naming --web-port and the recording, which is complete."""
+    with listener() as grpc, listener() as web:
+        ports = [str(grpc.getsockname()[1]), str(web.getsockname()[1])]
+    proc = cli_process(["run", "rover-uphill", "--rrd", "x.rrd", "--quiet", "--serve",
+                        "--grpc-port", ports[0], "--web-port", ports[1]], tmp_path)
+    try:
+        deadline = time.monotonic() + 60
+        while not any(n.endswith(".tmp") for n in os.listdir(tmp_path)):  # checked, running
+            assert proc.poll() is None and time.monotonic() < deadline, "no temporary file seen"
+            time.sleep(0.001)
+        with socket.socket() as taker:
+            taker.bind(("127.0.0.1", int(ports[1])))
+            taker.listen()
+            out, err = proc.communicate(timeout=60)
+    finally:
+        proc.kill()
+    assert proc.returncode == 1, err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and "--web-port" in lines[0] and "recording: x.rrd" in lines[0], err
+    assert "internal error" not in err
+    assert_rrd_complete(tmp_path / "x.rrd")
