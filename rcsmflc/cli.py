@@ -28,7 +28,7 @@ from . import controller as controllers
 from . import scenario as scenarios
 from . import targets
 from .config import ConfigError
-from .plant import PlantFault
+from .plant import PlantFault, Terminated
 
 #: exit status after Ctrl-C (128 + SIGINT, as a shell reports it)
 EXIT_INTERRUPTED = 130
@@ -97,12 +97,6 @@ def _parser() -> argparse.ArgumentParser:
                       help="controllers to compare (default: all that apply to the scenario)")
     _add_recording_args(cmp_, "recordings/<scenario>-compare.rrd")
     return ap
-
-
-class Terminated(KeyboardInterrupt):
-    """SIGTERM, raised as a KeyboardInterrupt: every cleanup of an interrupted run (the
-    runner keeping the samples so far, the removal of an unfinished recording file) runs
-    for it as it does for Ctrl-C."""
 
 
 class _Stop:

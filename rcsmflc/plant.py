@@ -61,3 +61,9 @@ class Plant(Protocol):
         step (the rover's is: it saves an allocation per physics step); read its fields,
         do not keep the object.
         """
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised as a KeyboardInterrupt (by the CLI's handler): every cleanup of an
+    interrupted run (the runner keeping the samples so far, the removal of an unfinished
+    recording file) runs for it as it does for Ctrl-C."""

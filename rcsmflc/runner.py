@@ -25,7 +25,7 @@ import numpy as np
 from . import controller as controllers
 from .config import ConfigError, to_dict
 from .metrics import PhaseSpan, phase_metrics
-from .plant import PlantFault
+from .plant import PlantFault, Terminated
 from .scenario import Scenario, controller_where
 from .welding import WeldingPlant
 
@@ -139,6 +139,8 @@ def no_gc():
 
 def stop_message(exc: BaseException) -> str:
     """Why a run stopped early, one line."""
+    if isinstance(exc, Terminated):
+        return "terminated (SIGTERM)"
     return "interrupted (Ctrl-C)" if isinstance(exc, KeyboardInterrupt) else str(exc)
 
 

@@ -404,9 +404,12 @@ def test_failed_run_exits_1_and_records_what_ran(capsys, tmp_path):
                for c in ("flipped", "NaN", "forward speed is"))
 
 
-def test_ctrl_c_exits_130_and_leaves_a_recording_of_what_ran(tmp_path):
-    """Ctrl-C during a long run (sent once its progress shows on stderr) exits 130, says
-    so, and leaves a complete recording of the steps simulated so far."""
+@pytest.mark.parametrize("signum, status, said", [
+    (signal.SIGINT, 130, "interrupted (Ctrl-C)"), (signal.SIGTERM, 143, "terminated (SIGTERM)")])
+def test_ctrl_c_exits_130_and_leaves_a_recording_of_what_ran(tmp_path, signum, status, said):
+    """Ctrl-C (SIGTERM) during a long run (sent once its progress shows on stderr) exits 130
+    (143), says so, and leaves a complete recording of the steps simulated so far whose
+    events/stopped names the signal."""
     path = tmp_path / "interrupted.rrd"
     proc = subprocess.Popen(
         [sys.executable, "-m", "rcsmflc.cli", "run", "rover-rolling", "--set",
@@ -418,17 +421,17 @@ def test_ctrl_c_exits_130_and_leaves_a_recording_of_what_ran(tmp_path):
         for _ in range(2):
             line = proc.stderr.readline()
             assert "%" in line, line
-        proc.send_signal(signal.SIGINT)
+        proc.send_signal(signum)
         out, err = proc.communicate(timeout=60)
     finally:
         proc.kill()
-    assert proc.returncode == 130, err
-    assert "interrupted" in err and str(path) in err and out == ""
+    assert proc.returncode == status, err
+    assert said.split(" (")[0] in err and str(path) in err and out == ""
     WRITTEN.append(path)
     ents = read_rrd(path)
     steps = len(series(ents["speed/v_mps"])[0])
     assert 1000 < steps < 3000 / 4.2 / 0.002  # something ran, not the whole run
-    assert texts(ents["events/stopped"])
+    assert any(said in t for t in texts(ents["events/stopped"]))
     assert [p.name for p in tmp_path.iterdir()] == ["interrupted.rrd"]  # no temp file left
 
 
