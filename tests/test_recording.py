@@ -97,10 +97,21 @@ def texts(batches) -> list[str]:
             for t in pc.list_flatten(rb.column("TextLog:text")).to_pylist()]
 
 
+def free_ports(n: int) -> list[int]:
+    """``n`` distinct ports free now (all held open until all are chosen: two sockets
+    closed in turn may be given the same port)."""
+    socks = [socket.socket() for _ in range(n)]
+    try:
+        for s in socks:
+            s.bind(("0.0.0.0", 0))  # as Rerun's servers bind
+        return [s.getsockname()[1] for s in socks]
+    finally:
+        for s in socks:
+            s.close()
+
+
 def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
+    return free_ports(1)[0]
 
 
 def wait_listening(port: int, timeout_s: float = 20.0) -> None:
@@ -563,7 +574,7 @@ def test_spawn_without_a_display_exits_2(capsys, tmp_path, monkeypatch):
 def test_serve_hosts_the_web_viewer_until_ctrl_c(tmp_path):
     """--serve hosts the web viewer over HTTP and the recording over gRPC after the run,
     prints the viewer's address, and exits 0 on Ctrl-C."""
-    grpc_port, web_port = free_port(), free_port()
+    grpc_port, web_port = free_ports(2)
     proc = subprocess.Popen(
         [sys.executable, "-m", "rcsmflc.cli", "run", "welding-step", *sets(WELD_SHORT),
          "--no-rrd", "--quiet", "--serve", "--grpc-port", str(grpc_port), "--web-port",
