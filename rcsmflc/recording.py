@@ -886,14 +886,18 @@ def _write_file(path: Path, title, rid, bp, results, names) -> None:
                 # encoding, 4-5 ms (measured): not worth a layout that may not open.
                 rec.set_sinks(rr.FileSink(tmp), default_blueprint=bp)
                 _log_all(rec, results, names)
-                rec.flush()
+                _flush(rec, log)
                 rec.disconnect()  # closes the file: footer and manifest written
             except Exception as exc:  # an OS error or rejected data: said below, in one line
                 # only its text: the exception's frames hold the stream, and they go at the
                 # end of this block, so the stream is dropped below, while Rerun's log is
                 # still caught (a failed sink logs again when its stream is dropped)
                 failure = str(exc)
-            rec = None
+            if failure is None:
+                rec = None
+            else:
+                holder, rec = [rec], None
+                _drop_bounded(holder)
         if failure is not None:
             raise RecordingError(f"cannot write the recording {path}: {log.cause() or failure}")
         log.pass_on()
@@ -928,7 +932,7 @@ class _RerunLog:
         import sys
         import tempfile
 
-        self._saved = None
+        self._saved = self._file = None
         if sys.stderr is None:  # no stderr (closed): nothing to keep clean
             return self
         try:
@@ -938,7 +942,7 @@ class _RerunLog:
         except OSError:  # no temp file: Rerun's lines are not caught
             if self._saved is not None:
                 os.close(self._saved)
-                self._saved = None
+                self._saved = self._file = None
             return self
         os.dup2(self._file.fileno(), 2)
         return self
@@ -951,6 +955,7 @@ class _RerunLog:
         self._file.seek(0)
         self.text = self._file.read().decode("utf-8", "replace")
         self._file.close()
+        self._file = None
         if kind is not None:
             self.pass_on()
 
@@ -959,13 +964,63 @@ class _RerunLog:
             os.write(2, self.text.encode())
 
     def cause(self) -> str | None:
-        """The last part of the first error Rerun logged (the OS's reason, usually)."""
+        """The last part of the first error Rerun logged (the OS's reason, usually); while
+        the write goes on, from what it has logged so far."""
         import re
 
-        for line in re.sub(r"\x1b\[[0-9;]*m", "", self.text).splitlines():
+        text = self.text if self._file is None else self._so_far()
+        for line in re.sub(r"\x1b\[[0-9;]*m", "", text).splitlines():
             if " ERROR " in line:
                 return line.rsplit(": ", 1)[-1].strip()
         return None
+
+    def _so_far(self) -> str:
+        # pread: the file's offset is shared with descriptor 2, which Rerun writes through
+        fd = self._file.fileno()
+        return os.pread(fd, os.fstat(fd).st_size, 0).decode("utf-8", "replace")
+
+
+#: how long a stream whose file sink failed gets to shut down, s, before it is left behind
+DROP_TIMEOUT_S = 2.0
+
+
+def _drop_bounded(holder: list) -> None:
+    """Drop the stream in ``holder`` (its only reference) within :data:`DROP_TIMEOUT_S`.
+
+    Rerun's clean-up of a stream whose file writer died (a full disk) can wait forever
+    (seen: about one failed write in five), so it runs in a daemon thread; given up on, the
+    stream is left to that thread, and Rerun's at-exit shutdown, which would wait for it
+    too, is unregistered so that the process can still exit.
+    """
+    import threading
+
+    worker = threading.Thread(target=holder.clear, name="rcsmflc-drop-stream", daemon=True)
+    worker.start()
+    worker.join(DROP_TIMEOUT_S)
+    if worker.is_alive():
+        rr.unregister_shutdown()
+
+
+#: a flush waits in slices this long, s, looking between them for an error Rerun logged
+FLUSH_SLICE_S = 0.25
+
+
+def _flush(rec: rr.RecordingStream, log: _RerunLog) -> None:
+    """``rec.flush()``, waited for in slices: once Rerun has logged an error, stop waiting.
+
+    When a file sink's writer thread dies (seen: a full disk, about one write in five) a
+    plain flush waits forever; between slices a signal (Ctrl-C, SIGTERM) gets in, too.
+    """
+    while True:
+        try:
+            rec.flush(timeout_sec=FLUSH_SLICE_S)
+            return
+        except RuntimeError as exc:
+            if "timed out" not in str(exc):
+                raise
+        cause = log.cause()
+        if cause is not None:
+            raise RuntimeError(cause)
 
 
 def _replace(tmp: str, path: Path) -> None:

@@ -440,7 +440,10 @@ def test_a_full_disk_is_one_line_naming_the_cause_and_leaves_no_file(full_disk):
     lines of Rerun's own, no colour codes) that names the OS's reason, and no file at all."""
     proc = cli_process(["run", STEP_SCENARIO, "--rrd", str(full_disk / "x.rrd"), "--quiet"],
                        full_disk.parent)
-    out, err = proc.communicate(timeout=60)
+    try:  # Rerun's flush and clean-up of a dead file sink could wait forever (1 in 5)
+        out, err = proc.communicate(timeout=60)
+    finally:
+        proc.kill()
     assert proc.returncode == 1, err
     assert err.count("\n") == 1 and "\x1b" not in err, err
     assert err.startswith("rcsmflc: error:") and "No space left on device" in err
