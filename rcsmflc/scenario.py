@@ -82,8 +82,6 @@ MAX_NOISE_MPS = MAX_SPEED_MPS
 #: Kd (dimensionless, 0 shipped)
 MAX_KP_PER_S = 1000.0
 MAX_KD = 100.0
-#: wheel radius override, m
-MAX_WHEEL_RADIUS_M = 5.0
 #: sections that belong to one plant; the other plant ignores them, so giving them is a mistake
 PLANT_SECTIONS = {"welding": ("welding", "phases"),
                   "rover": ("terrain", "speed", "rover", "noise", "hybrid")}
@@ -211,10 +209,9 @@ class RoverSection:
         _within(self.payload_kg, 0.0, MAX_PAYLOAD_KG, "payload_kg", " kg")
         # the upper bound is the run's step cap (Scenario.validate)
         require(self.max_duration_s >= 0, "max_duration_s", "must be >= 0 (0 = from the profile)")
-        _within(self.wheel_radius_m, 0.0, MAX_WHEEL_RADIUS_M, "wheel_radius_m",
-                " m (0 = from the URDF)")
-        # whether each names a wheel joint, and only once, is the robot's to check
-        # (rcsmflc.robot), where a library user's wheel list is checked too
+        require(self.wheel_radius_m >= 0, "wheel_radius_m", "must be >= 0 (0 = from the URDF)")
+        # the radius's range, and whether each wheel names a wheel joint, and only once, are
+        # the robot's to check (rcsmflc.robot), where a library user's values are checked too
 
 
 @dataclass
