@@ -129,6 +129,10 @@ class RCParams:
     anti_windup: bool = True
     track_setpoint: bool = True
     track_lead_events: float = 3.0
+    lead_events: float = 3.0
+    overshoot_ratio: float = 0.1
+    initial_error_frac: float = 0.1
+    interpolate: bool = True
     initial_width_frac: float = 0.1
     min_delta_frac: float = 1e-4
 
@@ -152,6 +156,9 @@ class RCParams:
         require(0 <= self.bracket_margin <= MAX_BRACKET_MARGIN, "bracket_margin",
                 f"must be in [0, {MAX_BRACKET_MARGIN:g}], got {show(self.bracket_margin)}")
         require(self.track_lead_events >= 0, "track_lead_events", "must be >= 0")
+        require(0 < self.lead_events <= 1000, "lead_events", "must be in (0, 1000]")
+        require(0 < self.overshoot_ratio <= 10, "overshoot_ratio", "must be in (0, 10]")
+        require(0 < self.initial_error_frac <= 1, "initial_error_frac", "must be in (0, 1]")
         require(0 < self.initial_width_frac <= 1, "initial_width_frac", "must be in (0, 1]")
         require(0 < self.min_delta_frac < 1, "min_delta_frac", "must be in (0, 1)")
 
@@ -415,3 +422,138 @@ class RCSMFLC(_RCBase):
             self.events += 1
             return self.u  # pushing further into a saturated actuator only winds up
         return self._shift(self.mode)
+
+
+@dataclass
+class ScaledRCParams(RCParams):
+    """:class:`RCParams` with the error-scaled law's own defaults (shorter events, a faster
+    search): measured best on the rover's graded phases (``docs/results.md``)."""
+
+    event_period_s: float = 0.2
+    expand_after_events: int = 2
+
+
+@register
+class ScaledRCSMFLC(RCSMFLC):
+    """RC-SMFLC with an error-scaled step (``rcsmflc-scaled``): an experimental variant.
+
+    The rule base, the direction toward ``e = 0`` (eq. 46's ``b_hat = 1 > 0``) and the
+    bracket of the paper's narrowing (eq. 44) are kept; what differs from ``rcsmflc`` is the
+    size of a step.  Each event's step is ``delta = kappa |ebar|`` (the universe of ``n``
+    subsets placed ahead of u with that width per subset), so the fuzzy gain shrinks as the
+    output nears the set-point continuously, not only at crossings (the paper's "K_fuzz
+    shrinks as the output approaches the set-point").  ``kappa`` is found by an exponential
+    search and kept from one disturbance to the next:
+
+    ``lead_events``
+        the error should reach 0 within this many events (the diagonal ``e + T edot``); when
+        it keeps its sign and would not, for ``expand_after_events`` events, ``kappa`` grows
+        by ``expand_factor``;
+    ``overshoot_ratio``
+        an overshoot past ``e = 0`` larger than this fraction of the error before the
+        crossing, within ``lead_events`` of it, divides ``kappa`` by ``expand_factor``
+        (a settled loop's dither does not count: only steps set by ``kappa``);
+    ``initial_error_frac``
+        the first ``kappa`` makes the initial universe's step for an error of this fraction
+        of the set-point;
+    ``interpolate``
+        each event's change of u is spread over the samples of the next period, so u
+        changes at every sample instead of in steps.
+
+    Not the default: with one setting it closes most of the rover's gap to the tuned PI but
+    not the welding ramps (``docs/results.md`` has the figures).
+    """
+
+    name = "rcsmflc-scaled"
+    Params = ScaledRCParams
+
+    def reset(self) -> None:
+        super().reset()
+        # u changes at every sample: the hybrid must call update() per step, not per event
+        self.samples_per_event = 0
+        self._du = 0.0  # per-sample change of u toward the event's value (interpolate)
+        self._y_d = 0.0
+        self._kappa = math.nan  # step per unit of |ebar|, set at the first measurable error
+        self._bracket = math.inf  # width of the last narrowed universe, until a new search
+        self._peak = self._peak_before = 0.0  # largest |ebar| since / before the last crossing
+        self._since_cross = 0
+        self._k_limited = False  # the last step was set by kappa (not the floor or bracket)
+        self._cut = True  # kappa already cut for the current crossing
+
+    def update(self, y: float, y_d: float, yd_rate: float = 0.0, saturation: int = 0) -> float:
+        """Per sample: add the error to the period's sums, move u along its ramp; at the
+        period's end, one event."""
+        e = y - y_d
+        if (e - e) + (yd_rate - yd_rate) != 0.0:  # NaN if any input is NaN or inf
+            return self._hold()
+        self._y_d = y_d
+        self._sum += e
+        self._sq += e * e
+        if yd_rate:
+            self._rsum += yd_rate
+        self._left -= 1
+        if self._left:
+            return self._limit(self.u + self._du) if self._du else self.u
+        m = self._m
+        ebar = self._sum / m
+        sem = math.sqrt(max(self._sq / m - ebar * ebar, 0.0) / m)
+        moving = self._rsum != 0.0
+        self._sum = self._sq = self._rsum = 0.0
+        self._left = m
+        self._limit(self.u + self._du)  # the ramp's end: exactly the last event's value
+        target = self._event_scaled(ebar, sem, moving, saturation)
+        self._du = (target - self.u) / m if self.p.interpolate and m > 1 else 0.0
+        return self._limit(self.u + self._du if self._du else target)
+
+    def _event_scaled(self, ebar: float, sem: float, moving: bool, saturation: int) -> float:
+        """One event: the direction toward e = 0, the step kappa |ebar|, kappa's search.
+        On a moving set-point (``moving``) a crossing does not bound the step: u* moves."""
+        p = self.p
+        n = p.n_subsets
+        ebar_prev = self._ebar_prev
+        self._ebar_prev = ebar
+        ae = abs(ebar)
+        side = 1 if ebar > 0 else (-1 if ebar < 0 else 0)
+        thr_e = p.noise_sigmas * sem
+        thr_rate = p.noise_sigmas * math.hypot(sem, self._sem_prev)
+        self._sem_prev = sem
+        if ae <= thr_e or not side:
+            self.events += 1
+            return self.u  # no measurable error: no information, no move
+        if self._kappa != self._kappa:
+            self._kappa = self.delta / max(ae, p.initial_error_frac * abs(self._y_d))
+        if ebar_prev == ebar_prev and ebar * ebar_prev < 0:  # a crossing of e = 0
+            self.crossings += 1
+            self._peak_before, self._peak = self._peak, 0.0
+            self._since_cross = 0
+            self._cut = False
+            if not (moving and p.track_setpoint):
+                # eq. (44): the bracket between the last values either side bounds the step
+                lo, hi = sorted((self._u_side[-side], self.u))
+                self._bracket = max((hi - lo) * (1 + 2 * p.bracket_margin), self._min_width)
+            self._stall = 0
+        self._peak = max(self._peak, ae)
+        self._since_cross += 1
+        if (not self._cut and self._k_limited and self._since_cross <= p.lead_events
+                and self._peak > p.overshoot_ratio * self._peak_before):
+            self._kappa /= p.expand_factor  # an overshoot kappa made: too high
+            self._cut = True
+        elif ebar_prev == ebar_prev and self._since_cross > p.lead_events:
+            # the error keeps its sign and would not reach 0 within lead_events: too slow
+            if (abs(ebar_prev) - ae + thr_rate) * p.lead_events < ae:
+                self._stall += 1
+                if self._stall >= p.expand_after_events:
+                    self._kappa = max(self._kappa, self._min_width / n / ae) * p.expand_factor
+                    self._bracket = math.inf
+                    self.expansions += 1
+                    self._stall = 0
+            else:
+                self._stall = 0
+        self._u_side[side] = self.u
+        self.mode = -side  # eq. (46): b_hat = 1 > 0, so u rises when y is below y_d
+        span = self.u_max - self.u_min
+        self._kappa = min(self._kappa, span / n / ae)
+        d = min(self._kappa * ae, self._bracket / n, span / n)
+        self._k_limited = d == self._kappa * ae and d > self._min_width / n
+        self._place(max(d, self._min_width / n))
+        return self._step(saturation)

@@ -36,7 +36,7 @@ from .rc_smflc import RCParams
 
 ROOT = Path(__file__).resolve().parent.parent
 SCENARIO_DIR = ROOT / "scenarios"
-RC_FAMILY = ("rcsmflc", "rcsmflc-faithful")
+RC_FAMILY = ("rcsmflc", "rcsmflc-faithful", "rcsmflc-scaled")
 
 # -- bounds: what a user of a welding cell or a ground rover can mean --------------------------
 #: simulated steps per run (welding samples x ILC trials; rover physics steps up to the run's
