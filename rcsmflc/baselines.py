@@ -16,7 +16,7 @@ estimates ``f_hat = -f_a0 y - f_a1 ydot`` and ``b_hat`` taken from the scenario 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Literal
 
 from .config import require, show
@@ -47,16 +47,45 @@ class Differentiator:
 @dataclass
 class PIDParams:
     """PID gains in plant-input units per output unit (``kp``), per unit·s (``ki``), per
-    unit/s (``kd``); ``u_bias`` is added to the output; ``derivative_filter_s`` filters D."""
+    unit/s (``kd``); ``u_bias`` is added to the output; ``derivative_filter_s`` filters D.
+
+    ``tuning`` says where the gains come from: ``"manual"`` (``kp``, ``ki``, ``kd`` as given)
+    or ``"critical-damping"`` (the rover only: the PI as the hybrid law's adaptive term with
+    the gains of :meth:`critically_damped`, computed at run time from the robot's own m_eff
+    and the scenario's ``hybrid.kp``; giving ``kp``, ``ki`` or ``kd`` as well is an error).
+    """
 
     kp: float = 0.05
     ki: float = 0.1
     kd: float = 0.0
     u_bias: float = 0.0
     derivative_filter_s: float = 0.0
+    tuning: Literal["manual", "critical-damping"] = "manual"
 
     def validate(self) -> None:
         require(self.derivative_filter_s >= 0, "derivative_filter_s", "must be >= 0")
+
+    def critically_damped(self, m_eff_kg: float, hybrid_kp_per_s: float,
+                          hybrid_kd: float = 0.0) -> PIDParams:
+        """These parameters with the gains that critically damp the hybrid's error dynamics.
+
+        With ``F = m_eff (dv_d/dt - Kp e - Kd edot) + F_a`` on ``m_eff dv/dt = F - d`` and the
+        adaptive term ``F_a = -ki ∫e`` (``kp = kd = 0``: the hybrid's PD already gives the
+        proportional and derivative action), a constant disturbance ``d`` leaves the error
+        dynamics ``(1 + Kd) s^2 + Kp s + ki / m_eff``, critically damped (a double pole at
+        ``-Kp / (2 (1 + Kd))``) for ``ki = m_eff Kp^2 / (4 (1 + Kd))``: 1075 N/(m/s·s) for the
+        43 kg rover at Kp = 10/s, Kd = 0.
+
+        Parameters
+        ----------
+        m_eff_kg : float
+            The robot's nominal mass plus the wheels' reflected inertia, kg (a payload unknown
+            to the laws is not in it).
+        hybrid_kp_per_s, hybrid_kd : float
+            The hybrid law's Kp (1/s) and Kd (dimensionless).
+        """
+        ki = m_eff_kg * hybrid_kp_per_s ** 2 / (4.0 * (1.0 + hybrid_kd))
+        return replace(self, kp=0.0, ki=ki, kd=0.0, tuning="manual")
 
 
 @register
@@ -68,6 +97,10 @@ class PID(Controller):
     Params = PIDParams
 
     def reset(self) -> None:
+        # Only the rover's hybrid law knows m_eff and Kp; it hands over resolved gains.
+        require(self.p.tuning == "manual", "controller.pid.tuning",
+                f"= {self.p.tuning!r} needs the rover's hybrid law (m_eff and hybrid.kp); "
+                "on this plant use 'manual' with kp, ki and kd")
         self._reset_common(self.p.u_bias)
         self.integral = 0.0
         self._d = Differentiator(self.dt_s, self.p.derivative_filter_s)

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from . import controller as controllers
-from .config import ConfigError
+from .config import ConfigError, build
 from .hybrid import Hybrid
 from .metrics import PhaseSpan, rms
 from .robot import RobotError, load_robot
@@ -77,13 +77,41 @@ def build_plant(scn: Scenario) -> RoverPlant:
 
 
 def build_hybrid(scn: Scenario, plant: RoverPlant) -> Hybrid:
-    """The hybrid law with the scenario's adaptive term (``none`` = PD + feedforward only)."""
+    """The hybrid law with the scenario's adaptive term (``none`` = PD + feedforward only).
+
+    A ``pid`` with ``tuning = "critical-damping"`` gets the gains of
+    :meth:`rcsmflc.baselines.PIDParams.critically_damped` for this robot's nominal m_eff
+    (mass + reflected inertia, without any payload: it is unknown to every law) and the
+    scenario's hybrid gains; the resolved gains are the controller's ``p``.
+    """
     name = scn.controller_name
-    adaptive = controllers.make(name, scn.controller_params(), plant.dt_s, plant.u_min,
-                                plant.u_max, controller_where(name))
+    cls = controllers.get(name)
+    where = controller_where(name)
+    raw = scn.controller_params()
+    params = build(cls.Params, raw, where)
     h = scn.hybrid
+    m_eff = plant.nominal_mass_kg + plant.reflected_inertia_kg
+    if getattr(params, "tuning", "manual") == "critical-damping":
+        given = sorted({"kp", "ki", "kd"} & set(raw))
+        if given:
+            raise ConfigError(
+                f"{where}.{given[0]} is set by {where}.tuning = 'critical-damping' "
+                f"(ki = m_eff Kp^2 / (4 (1 + Kd)), kp = kd = 0); to give gains by hand set "
+                f"{where}.tuning = 'manual'")
+        params = params.critically_damped(m_eff, h.kp, h.kd)
+    adaptive = cls(params, plant.dt_s, plant.u_min, plant.u_max)
     return Hybrid(adaptive, plant.nominal_mass_kg, plant.reflected_inertia_kg, h.kp, h.kd,
                   plant.dt_s, plant.u_min, plant.u_max, h.derivative_filter_s, h.speed_filter_s)
+
+
+def _resolved_gains(scn: Scenario, ctl) -> dict:
+    """The gains a ``pid`` run used, for its JSON (a tuning rule's result is seen nowhere
+    else): ``{"pid": {"tuning", "kp", "ki", "kd"}}``, or nothing for other laws."""
+    if ctl.name != "pid":
+        return {}
+    p = ctl.p
+    return {"pid": {"tuning": scn.controller_params().get("tuning", "manual"),
+                    "kp": p.kp, "ki": p.ki, "kd": p.kd}}
 
 
 def run_rover(scn: Scenario, progress=None, *, partial: bool = False,
@@ -225,6 +253,7 @@ def run_rover(scn: Scenario, progress=None, *, partial: bool = False,
         mass_kg=plant.nominal_mass_kg, reflected_inertia_kg=plant.reflected_inertia_kg,
         payload_kg=plant.payload_kg, distance_m=float(x[-1]) if n else 0.0,
         robot=scn.rover.robot, wheels=plant.wheel_names, wheel_radius_m=plant.wheel_radius_m,
+        **_resolved_gains(scn, ctl),
     )
     summary["held_nonfinite_measurements"] += hyb.held_nonfinite
     summary["converged"] = bool(summary["converged"] and n and x[-1] >= x_end)
