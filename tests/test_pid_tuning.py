@@ -1,0 +1,95 @@
+"""The PI baselines are tuned by their stated methods (SPEC §1.3), on real physics.
+
+Rover: critical damping of the hybrid's error dynamics, ki = m_eff Kp^2 / 4 with the robot's
+own m_eff, resolved at run time.  Welding: the least-IAE (kp, ki) of ``tools/tune_pi.py``.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+
+import pytest
+
+from rcsmflc import scenario as scenarios
+from rcsmflc.baselines import PIDParams
+from rcsmflc.cli import main
+from rcsmflc.config import build
+from rcsmflc.scenario import ROOT
+
+#: a rover run of a few seconds: 3 x 6 m (the 2 m blends fit) at 4.2 m/s
+TINY = ["terrain.segments.0.length_m=6", "terrain.segments.1.length_m=6",
+        "terrain.segments.2.length_m=6"]
+
+
+def _tool():
+    spec = importlib.util.spec_from_file_location("tune_pi", ROOT / "tools" / "tune_pi.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def run_json(capsys, name: str, sets: list[str], *extra: str) -> dict:
+    args = [a for s in sets for a in ("--set", s)]
+    assert main(["run", name, "--controller", "pid", *args, *extra, "--json", "--no-rrd"]) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+@pytest.mark.parametrize("robot", ["models/rover.xml", "models/diffbot.urdf"])
+def test_rover_pi_is_critically_damped_for_the_robot_it_drives(capsys, robot):
+    """The rover's PI integral gain is m_eff Kp^2 / 4 with m_eff = the run's mass_kg +
+    reflected_inertia_kg and the scenario's hybrid Kp (10/s): 1075 N/(m/s·s) for the 43 kg
+    rover, a different figure for the 20 kg diffbot; its proportional gain is 0."""
+    s = run_json(capsys, "rover-uphill", TINY, "--robot", str(ROOT / robot))
+    m_eff = s["mass_kg"] + s["reflected_inertia_kg"]
+    kp = scenarios.load("rover-uphill").hybrid.kp
+    assert s["pid"]["tuning"] == "critical-damping"
+    assert s["pid"]["ki"] == pytest.approx(m_eff * kp**2 / 4.0, rel=1e-12)
+    assert s["pid"]["kp"] == 0.0 and s["pid"]["kd"] == 0.0
+    if robot.endswith("rover.xml"):
+        assert s["pid"]["ki"] == pytest.approx(1075.0, rel=1e-9)
+    else:
+        assert abs(s["pid"]["ki"] - 1075.0) > 100.0
+
+
+def test_unknown_payload_leaves_the_pi_at_the_nominal_mass(capsys):
+    """A 20 kg payload the laws do not know changes the plant but not the PI's ki, which is
+    tuned on the nominal m_eff (the JSON's mass_kg excludes the payload)."""
+    s = run_json(capsys, "rover-uphill", TINY + ["rover.payload_kg=20"])
+    assert s["payload_kg"] == 20.0
+    assert s["pid"]["ki"] == pytest.approx(1075.0, rel=1e-9)
+
+
+def test_hand_gains_need_manual_tuning(capsys):
+    """A rover ki given by hand is used as given with tuning = 'manual', and refused in one
+    line naming the field while the file's tuning rule would overwrite it."""
+    s = run_json(capsys, "rover-uphill", TINY + ["controller.pid.tuning=manual",
+                                                "controller.pid.ki=80"])
+    assert s["pid"] == {"tuning": "manual", "kp": 0.05, "ki": 80.0, "kd": 0.0}
+    assert main(["run", "rover-uphill", "--controller", "pid", "--set", "controller.pid.ki=80",
+                 "--json", "--no-rrd"]) == 2
+    out = capsys.readouterr()
+    lines = out.err.strip().splitlines()
+    assert out.out == "" and len(lines) == 1 and "controller.pid.ki" in lines[0]
+
+
+def test_critical_damping_on_the_welding_plant_is_a_one_line_exit_2(capsys):
+    """The rule needs the rover's m_eff and hybrid Kp: asked for on the welding plant it
+    exits 2 with one line naming controller.pid.tuning."""
+    assert main(["run", "welding-step", "--controller", "pid", "--set",
+                 "controller.pid.tuning=critical-damping", "--json", "--no-rrd"]) == 2
+    out = capsys.readouterr()
+    lines = out.err.strip().splitlines()
+    assert out.out == "" and len(lines) == 1 and "controller.pid.tuning" in lines[0]
+
+
+def test_welding_pi_is_the_least_iae_search_result():
+    """The welding-step file's PI gains are what tools/tune_pi.py's search finds, and no
+    gain pair 10 % away in kp, ki or both gives the step a lower IAE."""
+    tool = _tool()
+    p = build(PIDParams, scenarios.load("welding-step").controller_params("pid"))
+    kp, ki, best = tool.search("welding-step")
+    assert (p.kp, p.ki) == (kp, ki)
+    assert tool.neighbours_beating(p.kp, p.ki, 0.1) == []
+    # and the search is no formality: the old hand gains are beaten 3-fold
+    assert tool.iae(0.02, 0.2) > 3.0 * best
