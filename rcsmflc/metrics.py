@@ -1,6 +1,11 @@
 """Metrics, one definition used everywhere (SPEC §3).
 
-Per phase (a set-point segment or a terrain segment, from the sample the plant enters it):
+Per phase (a set-point segment or a terrain segment, from the sample the plant enters it).
+A set-point phase starts at its first sample.  A terrain phase starts where its disturbance
+begins: at the first sample at which the chassis is at or past the x where the segment's
+grade starts to blend in (:func:`terrain_phase_starts`), not at the segment's nominal
+boundary; so the blend belongs to the phase whose grade it brings in, and a phase's last
+second (its final error, whether it ends in the band) is on its own constant grade.
 
 ``iae, ise, itae``
     integrals of |e|, e^2 and (t - t_phase) |e| over the phase (rectangle rule, dt per sample);
@@ -43,6 +48,28 @@ class PhaseSpan:
     stop: int
     band: float
     extra: dict | None = None
+
+
+def terrain_phase_starts(x_m: np.ndarray, blend_starts_m) -> list[int]:
+    """First sample of each terrain phase (see the module docstring).
+
+    Parameters
+    ----------
+    x_m : ndarray
+        The chassis position at each sample, m (non-decreasing along the run).
+    blend_starts_m : sequence of float
+        Where each segment's grade starts to blend in, m
+        (:attr:`rcsmflc.terrain.GradeProfile.blend_starts_m`); the first phase starts at
+        sample 0 whatever its position.
+
+    Returns
+    -------
+    list of int
+        One index per segment; ``len(x_m)`` for a segment the run never reached.
+    """
+    x = np.asarray(x_m, dtype=float)
+    return [int(np.searchsorted(x, b, side="left")) if i else 0
+            for i, b in enumerate(blend_starts_m)]
 
 
 def phase_metrics(t_s: np.ndarray, y: np.ndarray, y_d: np.ndarray, u: np.ndarray,

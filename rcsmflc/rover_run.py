@@ -1,8 +1,10 @@
 """Running a rover scenario: terrain from the profile, the MuJoCo rover, the hybrid law.
 
 Phases are entered by position: a phase is a terrain segment, from the step the chassis
-crosses the segment's start.  The desired speed ramps from 0 to ``speed.target_mps`` over
-``speed.ramp_s``; the run ends when the chassis passes the end of the profile.
+reaches where the segment's grade starts to blend in
+(:func:`rcsmflc.metrics.terrain_phase_starts`).  The desired speed ramps from 0 to
+``speed.target_mps`` over ``speed.ramp_s``; the run ends when the chassis passes the end of
+the profile.
 """
 
 from __future__ import annotations
@@ -16,7 +18,7 @@ import numpy as np
 from . import controller as controllers
 from .config import ConfigError, build
 from .hybrid import Hybrid
-from .metrics import PhaseSpan, rms
+from .metrics import PhaseSpan, rms, terrain_phase_starts
 from .robot import RobotError, load_robot
 from .rover import RoverPlant, roll_pitch_from_quat
 from .runner import STOPS, RunResult, _Recorder, no_gc, stop_message, summarize
@@ -221,11 +223,7 @@ def run_rover(scn: Scenario, progress=None, *, partial: bool = False,
         extra["body_pos"] = body_p.array()
         extra["body_quat"] = body_q.array()
     extra["torque_nm"] = plant.wheel_torque_nm(u)
-    starts = list(profile.boundaries_m)
-    phase_defs = []
-    for i, b in enumerate(starts):
-        a_idx = int(np.searchsorted(x, b, side="left")) if i else 0
-        phase_defs.append(a_idx)
+    phase_defs = terrain_phase_starts(x, profile.blend_starts_m)
     phases = []
     n = len(x)
     seg_names = [s.name for s in scn.terrain.segments] if not scn.terrain.rolling else []

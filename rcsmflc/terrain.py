@@ -155,6 +155,14 @@ class GradeProfile:
         return self._starts.copy()
 
     @property
+    def blend_starts_m(self) -> np.ndarray:
+        """x where each segment's grade starts to blend in, m: its start less half the
+        transition (the blend is centred on the boundary); 0 for the first segment."""
+        starts = self._starts - 0.5 * self.transition_m
+        starts[0] = 0.0
+        return starts
+
+    @property
     def total_length_m(self) -> float:
         """Horizontal length of all segments, m."""
         return self._length

@@ -26,9 +26,9 @@ FLIP = ["--set", "terrain.transition_m=0", "--set", "terrain.segments.1.grade=-0
         "--set", "speed.target_mps=15", "--set", "speed.ramp_s=1"]
 
 
-def run_json(capsys, name: str, sets: list[str]) -> dict:
+def run_json(capsys, name: str, sets: list[str], *extra: str) -> dict:
     args = [a for s in sets for a in ("--set", s)]
-    assert main(["run", name, *args, "--json"]) == 0
+    assert main(["run", name, *args, *extra, "--json"]) == 0
     return json.loads(capsys.readouterr().out)
 
 
@@ -149,3 +149,32 @@ def test_pose_samples_keep_every_sample_when_the_buffer_outgrows_its_first_size(
     np.testing.assert_array_equal(samples.array(), want)
     samples.n = 4
     np.testing.assert_array_equal(samples.array(), want[:4])
+
+
+def test_flat_phase_before_a_steep_climb_ends_on_the_flat(capsys):
+    """A flat phase ends where the next grade starts to blend in: before a 20 % climb, the
+    tuned PI's flat phase ends in the band with final |e| below 0.005 m/s, so the run
+    converges (measured from the nominal boundary, the blend's first metre slowed the rover
+    to 0.058 m/s below v_d at the flat phase's end: converged false, final |e| 0.0074)."""
+    s = run_json(capsys, "rover-uphill", SHORT + ["terrain.segments.1.grade=0.2"],
+                 "--controller", "pid")
+    flat = s["phases"][0]
+    assert flat["settling_time_s"] is not None, flat
+    assert flat["final_abs_error"] < 0.005, flat
+    assert s["converged"]
+
+
+def test_flat_final_error_with_the_pd_alone_is_its_steady_state_error():
+    """With the PD alone (``none``) the rover holds a steady lag on the flat, the rolling
+    loss over m_eff Kp (0.0173 m/s); the flat phase's final |e| reads that lag within 2 %,
+    for a climb or a descent next (from the nominal boundary it read 14-15 % high before the
+    climb and 14 % low before the descent)."""
+    for name in ("rover-uphill", "rover-downhill"):
+        res = run(scenarios.load(name, SHORT, controller="none"))
+        x = res.trace.extra["x_m"]
+        e = np.abs(res.trace.y_true - res.trace.y_d)
+        flat = res.summary["phases"][0]
+        # the lag over a second of the flat well clear of the blend (it ends 3 m before it)
+        k = int(np.searchsorted(x, 19.0 - 3.0))
+        lag = float(np.mean(e[k - round(1.0 / 0.002):k]))
+        assert flat["final_abs_error"] == pytest.approx(lag, rel=0.02), (name, flat, lag)
