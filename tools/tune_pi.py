@@ -14,8 +14,8 @@ metric of :mod:`rcsmflc.metrics`, the plant and its saturation the real ones):
 
 The result is rounded to :data:`SIG_DIGITS` significant digits (the gains a scenario file
 holds). It prints the gains, their IAE, settling time, control TV and overshoot, and the
-command that reproduces the run. The whole search is about 300 runs of 15 s of plant time,
-well under a minute on one core.
+command that reproduces the run. The whole search on welding-step is 223 runs of 15 s of
+plant time, about 1 s on one core.
 """
 
 from __future__ import annotations
