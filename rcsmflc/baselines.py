@@ -252,22 +252,77 @@ class DiagonalFLC(_SlidingBase):
         return p.k_gain * num / den
 
 
+#: transfer characteristics of SMFLC (Section 3.8.2)
+CHARACTERISTICS = ("nonlinear", "linear")
+#: largest spacing exponent: beyond it the innermost operating points of 100 subsets come
+#: within rounding of each other (and such a characteristic is a switching law anyway)
+MAX_SPACING_EXPONENT = 10.0
+
+
+@dataclass
+class SMFLCParams(SMCParams):
+    """:class:`SMCParams` plus the shape of SMFLC's transfer characteristic (Section 3.8.2).
+
+    Attributes
+    ----------
+    characteristic : {"nonlinear", "linear"}
+        ``"nonlinear"`` (default): the operating points ``P(s_i, u_i)`` (Section 3.8.1) sit at
+        ``s_i = phi sign(c_i) |c_i|^q`` with consequents ``u_i = -K c_i``, for ``n_subsets``
+        equally spaced ``c_i`` in [-1, 1]; the segment from ``s_i`` outwards has width
+        ``phi_i`` and rise ``k_i = 2K / (n_subsets - 1)``, so its gain is ``k_i / phi_i``.
+        ``"linear"``: equally spaced points (q = 1), a straight line of slope ``K / phi``:
+        SMFLC is then SMC-BL (eq. 10) under another name, equal to within rounding.
+    spacing_exponent : float
+        q above, in (0, 10].  ``q < 1`` puts the operating points further apart near s = 0
+        (Fig. 13, rule (a) of Section 3.8.2): the gains grow with |s|,
+        ``k_1/phi_1 <= k_2/phi_2 <= ... <= k_n/phi_n``, which is eq. (38), a small gain near
+        the sliding line and a large one away from it.  The default 0.5 makes the innermost
+        gain ``0.577 K / phi`` (below the balanced condition, eq. 14, where the paper asks
+        for it) and the outermost ``1.82 K / phi`` (n = 7).  ``q > 1`` crowds the points near
+        s = 0 (Fig. 14, rule (b)) and breaks eq. (38).  Unused by ``"linear"``.
+    """
+
+    characteristic: Literal["nonlinear", "linear"] = "nonlinear"
+    spacing_exponent: float = 0.5
+
+    def validate(self) -> None:
+        super().validate()
+        require(0 < self.spacing_exponent <= MAX_SPACING_EXPONENT, "spacing_exponent",
+                f"must be in (0, {MAX_SPACING_EXPONENT:g}], got {show(self.spacing_exponent)}")
+
+
 @register
 class SMFLC(_SlidingBase):
-    """Sliding-mode FLC, eqs. (29)-(30): one input s, ``u_fuzz = -K(|s|) sign(s)``.
+    """Sliding-mode FLC, eqs. (29)-(30): one input s, ``u_fuzz = -K_fuzz(|s|) sign(s)``.
 
-    ``s`` is normalised by the boundary-layer width ``phi`` and partitioned over [-1, 1]
-    into ``n_subsets`` subsets whose consequents are ``-K c_i`` (a fuzzy realisation of the
-    boundary layer, Section 3.8).
+    The rules ``IF s is LS_i THEN u_fuzz = u_i`` (Section 3.6) over triangular subsets LS_i
+    centred on the operating points of :class:`SMFLCParams` (product inference, centre of
+    gravity, eq. 45), so between two operating points the characteristic is a straight
+    segment, the state-dependent filter of Section 3.8.4 (Fig. 15); beyond ``|s| = phi`` the
+    outermost rule holds ``u_fuzz = -+K``.
+
+    Attributes
+    ----------
+    operating_points : tuple of (float, float)
+        The points ``(s_i, u_i)`` of the characteristic: s_i in units of s, u_i the
+        switching term there (units of K).
     """
 
     name = "smflc"
+    Params = SMFLCParams
 
     def reset(self) -> None:
         super().reset()
-        n = self.p.n_subsets
-        self._centres = tuple(-1.0 + 2.0 * i / (n - 1) for i in range(n))
-        self._outputs = tuple(-c for c in self._centres)
+        p = self.p
+        n = p.n_subsets
+        q = 1.0 if p.characteristic == "linear" else p.spacing_exponent
+        levels = tuple(-1.0 + 2.0 * i / (n - 1) for i in range(n))
+        # In units of phi: the input is normalised by phi (Section 3.8.3), so one
+        # characteristic serves every layer width.
+        self._centres = tuple(math.copysign(abs(c) ** q, c) for c in levels)
+        self._outputs = tuple(-c for c in levels)
+        self.operating_points = tuple((self.phi * s, p.k_gain * u)
+                                      for s, u in zip(self._centres, self._outputs))
 
     def _switching(self, s, e, edot):
         return self.p.k_gain * infer_table(s / self.phi, self._centres, self._outputs)

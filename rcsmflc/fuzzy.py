@@ -16,6 +16,7 @@ zero nor silently returns 0.
 
 from __future__ import annotations
 
+import bisect
 import math
 from dataclasses import dataclass
 from collections.abc import Sequence
@@ -201,15 +202,45 @@ def infer_shift(
     return defuzzify(mu, shift_rule_outputs(centres, direction))
 
 
+def triangular_degrees(x: float, centres: Sequence[float]) -> tuple[float, ...]:
+    """Degrees of ``x`` in triangular subsets peaked at increasing, not necessarily equally
+    spaced, ``centres``; each reaches 0 at its neighbours' centres.
+
+    The subsets form a partition of unity (at most two fire), so where the centres are
+    equally spaced the degrees are those of :func:`membership_degrees`; the outermost
+    subsets are shoulders as there.  Unequal spacing is how Section 3.8.2 shapes a
+    nonlinear transfer characteristic (the position of the operating points).
+    """
+    if x != x:
+        raise ValueError("fuzzy input is NaN")
+    n = len(centres)
+    mu = [0.0] * n
+    if x <= centres[0]:
+        mu[0] = 1.0
+        return tuple(mu)
+    if x >= centres[-1]:
+        mu[-1] = 1.0
+        return tuple(mu)
+    i = bisect.bisect_right(centres, x) - 1
+    w = (x - centres[i]) / (centres[i + 1] - centres[i])
+    w = 1.0 if w > 1.0 else w  # rounding near the upper centre must not leave [0, 1]
+    mu[i] = 1.0 - w
+    mu[i + 1] = w
+    return tuple(mu)
+
+
 def infer_table(
     x: float, centres: Sequence[float], outputs: Sequence[float], shape: str = "triangular",
     sigma_factor: float = 0.6,
 ) -> float:
-    """Single-input fuzzy map: rules ``IF x is X_i THEN y = outputs[i]`` on equal subsets.
+    """Single-input fuzzy map: rules ``IF x is X_i THEN y = outputs[i]``, eq. (45).
 
-    Used by SMFLC (input s) and, per axis, by the diagonal FLC.  ``centres`` must be equally
-    spaced and increasing.
+    Used by SMFLC (input s).  ``centres`` must be increasing; triangular subsets may be
+    unequally spaced (:func:`triangular_degrees`), Gaussian ones must be equally spaced
+    (their width is ``sigma_factor`` times the spacing).
     """
+    if shape == "triangular":
+        return defuzzify(triangular_degrees(x, centres), outputs)
     n = len(centres)
     delta = (centres[-1] - centres[0]) / (n - 1)
     lo = centres[0] - 0.5 * delta
