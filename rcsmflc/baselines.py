@@ -332,29 +332,67 @@ class SMFLC(_SlidingBase):
 #: most learning trials: the paper's ILC converges in about 10; the run's step cap
 #: (rcsmflc.scenario.MAX_STEPS) bounds trials x samples as well
 MAX_TRIALS = 1000
+#: largest relative degree: an order-10 plant (the LTI plant's bound) behind a dead time of
+#: tens of samples; beyond it the learning would act on samples no trial this short has
+MAX_RELATIVE_DEGREE = 100
 
 
 @dataclass
 class ILCParams:
-    """Learning gains of eq. (47) (``q1 = 0``) or eq. (48), and the number of trials."""
+    """Learning gains of eq. (47) (``q1 = 0``) or eq. (48), and the number of trials.
+
+    Attributes
+    ----------
+    g1 : float
+        Error gain (the paper's g1 of eq. 47, p1 of eq. 48), plant-input units per output unit.
+    q1 : float
+        Error-derivative gain of eq. (48), input units per (output unit/s).
+    trials : int
+        Repetitions of the scenario.
+    relative_degree : int
+        Samples r from applying u(t) to the first output it moves, y(t + r).  0 for a plant
+        with feed-through (the welding plant: ``y_t = 0.11 u_t + ...``), 1 for a strictly
+        proper one, more behind a dead time.
+    derivative_filter_s : float
+        Low-pass time constant of the error derivative of eq. (48), s.
+    """
 
     g1: float = 0.02
     q1: float = 0.0
     trials: int = 10
+    relative_degree: int = 0
     derivative_filter_s: float = 0.0
 
     def validate(self) -> None:
         require(1 <= self.trials <= MAX_TRIALS, "trials",
                 f"must be in [1, {MAX_TRIALS}], got {show(self.trials)}")
+        require(0 <= self.relative_degree <= MAX_RELATIVE_DEGREE, "relative_degree",
+                f"must be in [0, {MAX_RELATIVE_DEGREE}], got {show(self.relative_degree)}")
 
 
 @register
 class ILC(Controller):
-    """Iterative learning control, eqs. (47)/(48): ``u_{k+1}(t) = u_k(t) + g1 e'_k(t) + q1
-    e'_k'(t)`` with the paper's ILC error ``e' = y_d - y``.
+    """Iterative learning control, eqs. (47)/(48): ``u_{k+1}(t) = u_k(t) + g1 e_k(t + r) +
+    q1 e_k'(t + r)`` with the paper's ILC error ``e = y_d - y``.
 
     Within a trial the input is the learned table (no feedback); :meth:`end_trial` applies
     the learning law.  The runner repeats the scenario ``trials`` times.
+
+    Each input learns from the first output it moved: ``y(t + r)``, r the plant's
+    ``relative_degree``, compared with ``y_d(t + r)``, the set-point that output is judged
+    against.  The runner applies u(t) and then samples the plant, so the output after u(t)
+    reaches the controller as the ``y`` of the next call, t + 1: the stored pairs are
+    realigned by one sample in :meth:`end_trial`.  For the welding plant r = 0: its
+    ``y_t = 0.11 u_t + 0.22 u_{t-1} + 0.11 u_{t-2} + ...`` moves with u_t in the same sample
+    (the feed-through; it is that y_t the metrics compare with y_d(t)).  With eq. (47) the
+    trial-to-trial map of the errors is then ``e_{k+1} = (I - g1 H) e_k``, H the lower
+    triangular Toeplitz matrix of the plant's Markov parameters h_r, h_{r+1}, ...: its
+    diagonal ``1 - g1 h_r`` (0.11 for welding) is the contraction eq. (47) promises, exactly
+    at the first sample and in Arimoto's lambda-norm.  Learning from the output before u(t)
+    (y(t - 1), which u(t) cannot move) leaves that diagonal at 1: the first sample's
+    correction then grows every trial by the same amount and never converges.  The last
+    r + 1 inputs of a trial produce no output the trial measures (the run ends on the step
+    that would show it); they take the correction of the last input that did.
     """
 
     name = "ilc"
@@ -364,7 +402,8 @@ class ILC(Controller):
         self._reset_common(0.0)
         self.trial = 0
         self._table: list[float] = []
-        self._errors: list[float] = []
+        self._ys: list[float] = []
+        self._yds: list[float] = []
         self._k = 0
 
     @property
@@ -372,24 +411,31 @@ class ILC(Controller):
         return self.p.trials
 
     def _update(self, y, y_d, yd_rate, saturation):
-        self._errors.append(y_d - y)
+        self._ys.append(y)
+        self._yds.append(y_d)
         k = self._k
         self._k += 1
         return self._table[k] if k < len(self._table) else (self._table[-1] if self._table else 0.0)
 
+    def trial_errors(self) -> list[float]:
+        """The trial's errors ``e(t + r) = y_d(t + r) - y(t + r)``, one per input that moved a
+        measured output (index t), as :meth:`end_trial` learns from them."""
+        r = self.p.relative_degree
+        # y after u(t + r) is the y of call t + r + 1
+        return [yd - y for yd, y in zip(self._yds[r:], self._ys[r + 1:])]
+
     def end_trial(self) -> None:
-        err = self._errors
-        n = len(err)
+        err = self.trial_errors()
+        n = len(self._ys)
         table = self._table + [self._table[-1] if self._table else 0.0] * (n - len(self._table))
         p = self.p
         d = Differentiator(self.dt_s, p.derivative_filter_s)
-        new = []
-        for k in range(n):
-            ed = d(err[k])
-            u = table[k] + p.g1 * err[k] + p.q1 * ed
-            new.append(min(max(u, self.u_min), self.u_max))
-        self._table = new
-        self._errors = []
+        step = [p.g1 * e + p.q1 * d(e) for e in err]
+        # inputs whose output the trial did not measure keep the last measured correction
+        step += [step[-1] if step else 0.0] * (n - len(step))
+        self._table = [min(max(u + du, self.u_min), self.u_max) for u, du in zip(table, step)]
+        self._ys = []
+        self._yds = []
         self._k = 0
         self.trial += 1
         self.events += 1
