@@ -9,8 +9,11 @@ estimates ``f_hat = -f_a0 y - f_a1 ydot`` and ``b_hat`` taken from the scenario 
 * ``smc-bl``       : eq. (10) / (20), ``K sat(s / phi)`` with phi from eq. (13) (accuracy) or
   eq. (14) (balanced condition).
 * ``diagonal-flc`` : eq. (28), two inputs e and edot, the diagonal rule base of Section 3.1.
-* ``smflc``        : eqs. (29)-(30), one input s.
-* ``ilc``          : eqs. (47) and (48) over repeated trials of a scenario.
+* ``smflc``        : eqs. (29)-(30), one input s; by default the nonlinear transfer
+  characteristic of Section 3.8.2 (gains growing with |s|, eq. 38), optionally the linear
+  one, which is SMC-BL.
+* ``ilc``          : eqs. (47) and (48) over repeated trials of a scenario, each input
+  learning from the first output it moves.
 """
 
 from __future__ import annotations
@@ -116,7 +119,7 @@ class SMCParams:
     n_subsets : int
         Fuzzy subsets per input (diagonal FLC, SMFLC).
     e_max, edot_max : float
-        Input ranges of the diagonal FLC (eq. 26) and s range of SMFLC (``e_max``-scaled).
+        Input ranges of the diagonal FLC (eq. 26); SMFLC normalises s by phi instead.
     """
 
     order: Literal[1, 2] = 2

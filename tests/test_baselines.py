@@ -168,7 +168,7 @@ SMFLC_P = dict(k_gain=3.0, lam=2.0)  # balanced phi = G K / lam = 1.5
 def test_smflc_linear_characteristic_is_smc_bl():
     """Section 3.8 with equally spaced operating points: SMFLC's fuzzy term equals SMC-BL's
     -K sat(s/phi) to 2 ulp of K (4.4e-16 K) at 60,001 values of s over [-3 phi, 3 phi], for
-    7, 2 and 100 subsets (the nonlinear default differs by up to 0.14 K)."""
+    7, 2 and 100 subsets (the nonlinear default differs by up to 0.244 K)."""
     worst = 0.0
     for n in (7, 2, 100):
         p = {**SMFLC_P, "n_subsets": n, "order": 1, "g_gain": 1.0, "b_hat": 1.0}
@@ -182,13 +182,18 @@ def test_smflc_linear_characteristic_is_smc_bl():
 def test_smflc_default_is_the_nonlinear_characteristic_of_eq_38():
     """The default places the operating points at s_i = phi |c_i|^0.5 (c_i = 1/3, 2/3, 1):
     at s = phi/3, inside the first segment of gain (K/3)/(phi/sqrt 3), u_fuzz = -K/(3 sqrt 3)
-    = -0.19245 K, where SMC-BL gives -K/3: they differ by 0.1409 K (0.4226 for K = 3)."""
+    = -0.19245 K, where SMC-BL gives -K/3: they differ by 0.1409 K (0.4226 for K = 3).
+    The largest difference, at the innermost point s_1 = phi/sqrt 3, is (1/sqrt 3 - 1/3) K
+    = 0.244 K (0.732 for K = 3)."""
     phi = 1.5
     u = switching_term("smflc", SMFLC_P, phi / 3)
     bl = switching_term("smc-bl", SMFLC_P, phi / 3)
     assert u == pytest.approx(-3.0 / (3 * math.sqrt(3)), rel=1e-12)
     assert bl == pytest.approx(-1.0, rel=1e-12)
     assert abs(u - bl) == pytest.approx(0.42265, abs=1e-5)
+    gap = max(abs(switching_term("smflc", SMFLC_P, s) - switching_term("smc-bl", SMFLC_P, s))
+              for s in [*np.linspace(-2 * phi, 2 * phi, 2001), phi / math.sqrt(3)])
+    assert gap == pytest.approx(3.0 * (1 / math.sqrt(3) - 1 / 3), rel=1e-9)
 
 
 def segment_gains(params: dict) -> list[float]:
@@ -305,7 +310,8 @@ def markov(n: int) -> np.ndarray:
 
 
 def ilc_trial_errors(scenario: str, trials: int, overrides: list[str]) -> np.ndarray:
-    """e = y_d - y of the last of ``trials`` trials of a real run (runner, welding plant)."""
+    """e = y_d - y and u of the last of ``trials`` trials of a real run (runner, welding
+    plant)."""
     scn = scenarios.load(scenario, overrides + [f"controller.ilc.trials={trials}"],
                          controller="ilc")
     res = runner.run(scn)
