@@ -255,8 +255,6 @@ class DiagonalFLC(_SlidingBase):
         return p.k_gain * num / den
 
 
-#: transfer characteristics of SMFLC (Section 3.8.2)
-CHARACTERISTICS = ("nonlinear", "linear")
 #: largest spacing exponent: beyond it the innermost operating points of 100 subsets come
 #: within rounding of each other (and such a characteristic is a switching law anyway)
 MAX_SPACING_EXPONENT = 10.0
@@ -335,8 +333,9 @@ class SMFLC(_SlidingBase):
 #: most learning trials: the paper's ILC converges in about 10; the run's step cap
 #: (rcsmflc.scenario.MAX_STEPS) bounds trials x samples as well
 MAX_TRIALS = 1000
-#: largest relative degree: an order-10 plant (the LTI plant's bound) behind a dead time of
-#: tens of samples; beyond it the learning would act on samples no trial this short has
+#: largest relative degree, samples: an order-10 plant (the LTI plant's bound) behind the
+#: longest dead time studied (10 samples) needs 11; the last r + 1 inputs of a trial never
+#: learn, so a larger r is a typo rather than a plant
 MAX_RELATIVE_DEGREE = 100
 
 
@@ -390,7 +389,7 @@ class ILC(Controller):
     (the feed-through; it is that y_t the metrics compare with y_d(t)).  With eq. (47) the
     trial-to-trial map of the errors is then ``e_{k+1} = (I - g1 H) e_k``, H the lower
     triangular Toeplitz matrix of the plant's Markov parameters h_r, h_{r+1}, ...: its
-    diagonal ``1 - g1 h_r`` (0.11 for welding) is the contraction eq. (47) promises, exactly
+    diagonal ``1 - g1 h_r`` (h_0 = 0.11 for welding) is the contraction eq. (47) promises, exactly
     at the first sample and in Arimoto's lambda-norm.  Learning from the output before u(t)
     (y(t - 1), which u(t) cannot move) leaves that diagonal at 1: the first sample's
     correction then grows every trial by the same amount and never converges.  The last

@@ -302,6 +302,16 @@ def test_ilc_learned_input_is_clipped_to_the_limits():
     assert run_trial(ctl, [0.0] * 3, [0.0] * 3) == [1.0, 0.0, 0.0]
 
 
+@pytest.mark.parametrize("value", [-1, 101])
+def test_ilc_bad_relative_degree_is_one_line_naming_the_field(value):
+    """relative_degree outside [0, 100] is a one-line ConfigError naming
+    controller.ilc.relative_degree and the range."""
+    with pytest.raises(ConfigError) as err:
+        controllers.make("ilc", {"relative_degree": value}, 0.01, 0.0, 10.0, "controller.ilc")
+    msg = str(err.value)
+    assert "\n" not in msg and "controller.ilc.relative_degree" in msg and "[0, 100]" in msg
+
+
 def markov(n: int) -> np.ndarray:
     """The welding plant's first n Markov parameters from its coefficients (h_0 = 0.11)."""
     impulse = np.zeros(n)
