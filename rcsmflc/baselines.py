@@ -9,8 +9,11 @@ estimates ``f_hat = -f_a0 y - f_a1 ydot`` and ``b_hat`` taken from the scenario 
 * ``smc-bl``       : eq. (10) / (20), ``K sat(s / phi)`` with phi from eq. (13) (accuracy) or
   eq. (14) (balanced condition).
 * ``diagonal-flc`` : eq. (28), two inputs e and edot, the diagonal rule base of Section 3.1.
-* ``smflc``        : eqs. (29)-(30), one input s.
-* ``ilc``          : eqs. (47) and (48) over repeated trials of a scenario.
+* ``smflc``        : eqs. (29)-(30), one input s; by default the nonlinear transfer
+  characteristic of Section 3.8.2 (gains growing with |s|, eq. 38), optionally the linear
+  one, which is SMC-BL.
+* ``ilc``          : eqs. (47) and (48) over repeated trials of a scenario, each input
+  learning from the first output it moves.
 """
 
 from __future__ import annotations
@@ -149,7 +152,7 @@ class SMCParams:
     n_subsets : int
         Fuzzy subsets per input (diagonal FLC, SMFLC).
     e_max, edot_max : float
-        Input ranges of the diagonal FLC (eq. 26) and s range of SMFLC (``e_max``-scaled).
+        Input ranges of the diagonal FLC (eq. 26); SMFLC normalises s by phi instead.
     """
 
     order: Literal[1, 2] = 2
@@ -285,22 +288,75 @@ class DiagonalFLC(_SlidingBase):
         return p.k_gain * num / den
 
 
+#: largest spacing exponent: beyond it the innermost operating points of 100 subsets come
+#: within rounding of each other (and such a characteristic is a switching law anyway)
+MAX_SPACING_EXPONENT = 10.0
+
+
+@dataclass
+class SMFLCParams(SMCParams):
+    """:class:`SMCParams` plus the shape of SMFLC's transfer characteristic (Section 3.8.2).
+
+    Attributes
+    ----------
+    characteristic : {"nonlinear", "linear"}
+        ``"nonlinear"`` (default): the operating points ``P(s_i, u_i)`` (Section 3.8.1) sit at
+        ``s_i = phi sign(c_i) |c_i|^q`` with consequents ``u_i = -K c_i``, for ``n_subsets``
+        equally spaced ``c_i`` in [-1, 1]; the segment from ``s_i`` outwards has width
+        ``phi_i`` and rise ``k_i = 2K / (n_subsets - 1)``, so its gain is ``k_i / phi_i``.
+        ``"linear"``: equally spaced points (q = 1), a straight line of slope ``K / phi``:
+        SMFLC is then SMC-BL (eq. 10) under another name, equal to within rounding.
+    spacing_exponent : float
+        q above, in (0, 10].  ``q < 1`` puts the operating points further apart near s = 0
+        (Fig. 13, rule (a) of Section 3.8.2): the gains grow with |s|,
+        ``k_1/phi_1 <= k_2/phi_2 <= ... <= k_n/phi_n``, which is eq. (38), a small gain near
+        the sliding line and a large one away from it.  The default 0.5 makes the innermost
+        gain ``0.577 K / phi`` (below the balanced condition, eq. 14, where the paper asks
+        for it) and the outermost ``1.82 K / phi`` (n = 7).  ``q > 1`` crowds the points near
+        s = 0 (Fig. 14, rule (b)) and breaks eq. (38).  Unused by ``"linear"``.
+    """
+
+    characteristic: Literal["nonlinear", "linear"] = "nonlinear"
+    spacing_exponent: float = 0.5
+
+    def validate(self) -> None:
+        super().validate()
+        require(0 < self.spacing_exponent <= MAX_SPACING_EXPONENT, "spacing_exponent",
+                f"must be in (0, {MAX_SPACING_EXPONENT:g}], got {show(self.spacing_exponent)}")
+
+
 @register
 class SMFLC(_SlidingBase):
-    """Sliding-mode FLC, eqs. (29)-(30): one input s, ``u_fuzz = -K(|s|) sign(s)``.
+    """Sliding-mode FLC, eqs. (29)-(30): one input s, ``u_fuzz = -K_fuzz(|s|) sign(s)``.
 
-    ``s`` is normalised by the boundary-layer width ``phi`` and partitioned over [-1, 1]
-    into ``n_subsets`` subsets whose consequents are ``-K c_i`` (a fuzzy realisation of the
-    boundary layer, Section 3.8).
+    The rules ``IF s is LS_i THEN u_fuzz = u_i`` (Section 3.6) over triangular subsets LS_i
+    centred on the operating points of :class:`SMFLCParams` (product inference, centre of
+    gravity, eq. 45), so between two operating points the characteristic is a straight
+    segment, the state-dependent filter of Section 3.8.4 (Fig. 15); beyond ``|s| = phi`` the
+    outermost rule holds ``u_fuzz = -+K``.
+
+    Attributes
+    ----------
+    operating_points : tuple of (float, float)
+        The points ``(s_i, u_i)`` of the characteristic: s_i in units of s, u_i the
+        switching term there (units of K).
     """
 
     name = "smflc"
+    Params = SMFLCParams
 
     def reset(self) -> None:
         super().reset()
-        n = self.p.n_subsets
-        self._centres = tuple(-1.0 + 2.0 * i / (n - 1) for i in range(n))
-        self._outputs = tuple(-c for c in self._centres)
+        p = self.p
+        n = p.n_subsets
+        q = 1.0 if p.characteristic == "linear" else p.spacing_exponent
+        levels = tuple(-1.0 + 2.0 * i / (n - 1) for i in range(n))
+        # In units of phi: the input is normalised by phi (Section 3.8.3), so one
+        # characteristic serves every layer width.
+        self._centres = tuple(math.copysign(abs(c) ** q, c) for c in levels)
+        self._outputs = tuple(-c for c in levels)
+        self.operating_points = tuple((self.phi * s, p.k_gain * u)
+                                      for s, u in zip(self._centres, self._outputs))
 
     def _switching(self, s, e, edot):
         return self.p.k_gain * infer_table(s / self.phi, self._centres, self._outputs)
@@ -310,29 +366,68 @@ class SMFLC(_SlidingBase):
 #: most learning trials: the paper's ILC converges in about 10; the run's step cap
 #: (rcsmflc.scenario.MAX_STEPS) bounds trials x samples as well
 MAX_TRIALS = 1000
+#: largest relative degree, samples: an order-10 plant (the LTI plant's bound) behind the
+#: longest dead time studied (10 samples) needs 11; the last r + 1 inputs of a trial never
+#: learn, so a larger r is a typo rather than a plant
+MAX_RELATIVE_DEGREE = 100
 
 
 @dataclass
 class ILCParams:
-    """Learning gains of eq. (47) (``q1 = 0``) or eq. (48), and the number of trials."""
+    """Learning gains of eq. (47) (``q1 = 0``) or eq. (48), and the number of trials.
+
+    Attributes
+    ----------
+    g1 : float
+        Error gain (the paper's g1 of eq. 47, p1 of eq. 48), plant-input units per output unit.
+    q1 : float
+        Error-derivative gain of eq. (48), input units per (output unit/s).
+    trials : int
+        Repetitions of the scenario.
+    relative_degree : int
+        Samples r from applying u(t) to the first output it moves, y(t + r).  0 for a plant
+        with feed-through (the welding plant: ``y_t = 0.11 u_t + ...``), 1 for a strictly
+        proper one, more behind a dead time.
+    derivative_filter_s : float
+        Low-pass time constant of the error derivative of eq. (48), s.
+    """
 
     g1: float = 0.02
     q1: float = 0.0
     trials: int = 10
+    relative_degree: int = 0
     derivative_filter_s: float = 0.0
 
     def validate(self) -> None:
         require(1 <= self.trials <= MAX_TRIALS, "trials",
                 f"must be in [1, {MAX_TRIALS}], got {show(self.trials)}")
+        require(0 <= self.relative_degree <= MAX_RELATIVE_DEGREE, "relative_degree",
+                f"must be in [0, {MAX_RELATIVE_DEGREE}], got {show(self.relative_degree)}")
 
 
 @register
 class ILC(Controller):
-    """Iterative learning control, eqs. (47)/(48): ``u_{k+1}(t) = u_k(t) + g1 e'_k(t) + q1
-    e'_k'(t)`` with the paper's ILC error ``e' = y_d - y``.
+    """Iterative learning control, eqs. (47)/(48): ``u_{k+1}(t) = u_k(t) + g1 e_k(t + r) +
+    q1 e_k'(t + r)`` with the paper's ILC error ``e = y_d - y``.
 
     Within a trial the input is the learned table (no feedback); :meth:`end_trial` applies
     the learning law.  The runner repeats the scenario ``trials`` times.
+
+    Each input learns from the first output it moved: ``y(t + r)``, r the plant's
+    ``relative_degree``, compared with ``y_d(t + r)``, the set-point that output is judged
+    against.  The runner applies u(t) and then samples the plant, so the output after u(t)
+    reaches the controller as the ``y`` of the next call, t + 1: the stored pairs are
+    realigned by one sample in :meth:`end_trial`.  For the welding plant r = 0: its
+    ``y_t = 0.11 u_t + 0.22 u_{t-1} + 0.11 u_{t-2} + ...`` moves with u_t in the same sample
+    (the feed-through; it is that y_t the metrics compare with y_d(t)).  With eq. (47) the
+    trial-to-trial map of the errors is then ``e_{k+1} = (I - g1 H) e_k``, H the lower
+    triangular Toeplitz matrix of the plant's Markov parameters h_r, h_{r+1}, ...: its
+    diagonal ``1 - g1 h_r`` (h_0 = 0.11 for welding) is the contraction eq. (47) promises, exactly
+    at the first sample and in Arimoto's lambda-norm.  Learning from the output before u(t)
+    (y(t - 1), which u(t) cannot move) leaves that diagonal at 1: the first sample's
+    correction then grows every trial by the same amount and never converges.  The last
+    r + 1 inputs of a trial produce no output the trial measures (the run ends on the step
+    that would show it); they take the correction of the last input that did.
     """
 
     name = "ilc"
@@ -342,7 +437,8 @@ class ILC(Controller):
         self._reset_common(0.0)
         self.trial = 0
         self._table: list[float] = []
-        self._errors: list[float] = []
+        self._ys: list[float] = []
+        self._yds: list[float] = []
         self._k = 0
 
     @property
@@ -350,24 +446,31 @@ class ILC(Controller):
         return self.p.trials
 
     def _update(self, y, y_d, yd_rate, saturation):
-        self._errors.append(y_d - y)
+        self._ys.append(y)
+        self._yds.append(y_d)
         k = self._k
         self._k += 1
         return self._table[k] if k < len(self._table) else (self._table[-1] if self._table else 0.0)
 
+    def trial_errors(self) -> list[float]:
+        """The trial's errors ``e(t + r) = y_d(t + r) - y(t + r)``, one per input that moved a
+        measured output (index t), as :meth:`end_trial` learns from them."""
+        r = self.p.relative_degree
+        # y after u(t + r) is the y of call t + r + 1
+        return [yd - y for yd, y in zip(self._yds[r:], self._ys[r + 1:])]
+
     def end_trial(self) -> None:
-        err = self._errors
-        n = len(err)
+        err = self.trial_errors()
+        n = len(self._ys)
         table = self._table + [self._table[-1] if self._table else 0.0] * (n - len(self._table))
         p = self.p
         d = Differentiator(self.dt_s, p.derivative_filter_s)
-        new = []
-        for k in range(n):
-            ed = d(err[k])
-            u = table[k] + p.g1 * err[k] + p.q1 * ed
-            new.append(min(max(u, self.u_min), self.u_max))
-        self._table = new
-        self._errors = []
+        step = [p.g1 * e + p.q1 * d(e) for e in err]
+        # inputs whose output the trial did not measure keep the last measured correction
+        step += [step[-1] if step else 0.0] * (n - len(step))
+        self._table = [min(max(u + du, self.u_min), self.u_max) for u, du in zip(table, step)]
+        self._ys = []
+        self._yds = []
         self._k = 0
         self.trial += 1
         self.events += 1
