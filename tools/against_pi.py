@@ -1,0 +1,194 @@
+"""The RC-SMFLC laws against the tuned PI: the gap on the nominal plants, and plant families.
+
+    python tools/against_pi.py [--part gap|welding-family|rover-family|all] [--seeds N]
+
+Prints Markdown tables (the ones in ``docs/results.md``), every figure from a full run through
+:func:`rcsmflc.runner.run` with the shipped settings: the RC-SMFLC laws with their defaults,
+the PI with the scenario's tuning (rover: critical damping from the nominal robot, resolved
+at run time; welding: the least-IAE gains of ``tools/tune_pi.py``).  Nothing is tuned per
+row.
+
+``gap``
+    per graded phase of rover-uphill/-downhill: IAE, settling, control TV, final |e| and the
+    ratios to the PI; the noisy rover (sigma = 0.02 m/s, seeds 0..N-1); rover-rolling's RMS
+    error after 5 s; the welding scenarios.
+``welding-family``
+    the welding model behind ``plant = "lti"`` with its gain x 0.1 .. 30, its slow pole at
+    0.90 / 0.96 / 0.99 (DC gain kept), a pure delay of 0 / 3 / 10 samples; the set-point step
+    of welding-step.  Where the gain is below 1 the torch limit is widened to three times the
+    power the step needs (the nominal 10 kW could not reach it): said in the table.
+``rover-family``
+    payloads 0 / 50 / 100 % of the robot's mass (unknown to both laws: the PI keeps the
+    nominal m_eff), the shipped robots, grades +15 % and -15 % after the flat.
+
+A run converges when every phase ends settled inside its band (the run's ``converged``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import tempfile
+from pathlib import Path
+
+from rcsmflc import scenario as scenarios
+from rcsmflc.plant import PlantFault
+from rcsmflc.runner import run
+from rcsmflc.welding import DEN, NUM
+
+RC_LAWS = ("rcsmflc", "rcsmflc-scaled")
+ALL = RC_LAWS + ("pid",)
+
+
+def _run(name: str, sets: list[str], controller: str, seed: int | None = None) -> dict | str:
+    try:
+        return run(scenarios.load(name, sets, controller, seed)).summary
+    except (PlantFault, FloatingPointError, scenarios.ConfigError) as exc:
+        return str(exc).splitlines()[0]
+
+
+def _f(x, d=3) -> str:
+    return "-" if x is None else (f"{x:.{d}g}" if isinstance(x, float) else str(x))
+
+
+def gap(seeds: int) -> str:
+    out = ["### Graded phases against the tuned PI (rover) and the welding scenarios", "",
+           "| scenario / phase | law | IAE | ×PI | settling s | PI settling s | TV | ×PI | final \\|e\\| |",
+           "|---|---|---|---|---|---|---|---|---|"]
+    for name in ("rover-uphill", "rover-downhill", "welding-step", "welding-ramp-up",
+                 "welding-ramp-down"):
+        pi = _run(name, [], "pid")
+        graded = name.startswith("rover")
+        for law in RC_LAWS:
+            s = _run(name, [], law)
+            if isinstance(s, str) or isinstance(pi, str):
+                out.append(f"| {name} | {law} | failed: {s if isinstance(s, str) else pi} |")
+                continue
+            phases = list(zip(s["phases"], pi["phases"]))[1 if graded else 0:]
+            for a, b in phases:
+                out.append(
+                    f"| {name} / {a['name']} | {law} | {a['iae']:.3g} | "
+                    f"{a['iae'] / b['iae']:.2f} | {_f(a['settling_time_s'])} | "
+                    f"{_f(b['settling_time_s'])} | {a['control_tv']:.3g} | "
+                    f"{a['control_tv'] / b['control_tv']:.2f} | {a['final_abs_error']:.3g} |")
+    out += ["", f"### Rover with speed noise sigma = 0.02 m/s, seeds 0-{seeds - 1}: worst graded phase",
+            "", "| law | worst settling s | worst final \\|e\\| m/s | runs converged |",
+            "|---|---|---|---|"]
+    for law in ALL:
+        worst_st, worst_f, conv, n = 0.0, 0.0, 0, 0
+        for name in ("rover-uphill", "rover-downhill"):
+            for seed in range(seeds):
+                s = _run(name, ["noise.velocity_std=0.02"], law, seed)
+                n += 1
+                if isinstance(s, str):
+                    worst_st = math.inf
+                    continue
+                conv += bool(s["converged"])
+                for p in s["phases"][1:]:
+                    st = p["settling_time_s"]
+                    worst_st = max(worst_st, math.inf if st is None else st)
+                    worst_f = max(worst_f, p["final_abs_error"])
+        out.append(f"| {law} | {worst_st:.3g} | {worst_f:.3g} | {conv}/{n} |")
+    out += ["", "### rover-rolling: RMS speed error after 5 s", "",
+            "| seed | " + " | ".join(ALL) + " | worst ×PI |", "|---" * (len(ALL) + 2) + "|"]
+    for seed in range(5):
+        vals = {law: _run("rover-rolling", [], law, seed) for law in ALL}
+        rms = {k: (v if isinstance(v, str) else v["rms_error_after_5s"]) for k, v in vals.items()}
+        ratio = max(rms[k] / rms["pid"] for k in RC_LAWS
+                    if not isinstance(rms[k], str) and not isinstance(rms["pid"], str))
+        out.append(f"| {seed} | " + " | ".join(_f(rms[k]) for k in ALL) + f" | {ratio:.2f} |")
+    return "\n".join(out)
+
+
+def _lti_file(tmp: Path, tag: str, num, den, u_max: float) -> str:
+    """welding-step's step and PI behind ``plant = "lti"`` with other coefficients."""
+    base = scenarios.builtin()["welding-step"]
+    text = (f'description = "welding family: {tag}"\nplant = "lti"\n'
+            f'base = "{base}"\n\n[lti]\nsample_period_s = 0.01\nu_min = 0.0\n'
+            f'u_max = {u_max!r}\ny0 = 0.0\nnum = {list(num)!r}\nden = {list(den)!r}\n')
+    path = tmp / f"family-{len(list(tmp.iterdir()))}.toml"
+    path.write_text(text)
+    return str(path)
+
+
+def welding_family() -> str:
+    dc = sum(NUM) / sum(DEN)
+    u_star = 50.0 / dc
+    cells = []
+    for g in (0.1, 0.3, 1.0, 3.0, 10.0, 30.0):
+        u_max = max(10.0, 3.0 * u_star / g)
+        cells.append((f"gain ×{g:g}" + ("" if u_max == 10.0 else f" (u_max {u_max:.3g} kW)"),
+                      [c * g for c in NUM], DEN, u_max))
+    for pole in (0.90, 0.96, 0.99):
+        den = (1.0, -(pole + 0.63), pole * 0.63)
+        k = (1 - pole) / (1 - 0.96)  # the same DC gain
+        cells.append((f"slow pole {pole:g}", [c * k for c in NUM], den, 10.0))
+    for d in (0, 3, 10):
+        cells.append((f"delay {d} samples", [0.0] * d + list(NUM), DEN, 10.0))
+    out = ["### Welding family (step 0 -> 50 K/s, 15 s; converged = settled in ±2 %)", "",
+           "| plant | " + " | ".join(f"{c} converged / settling s / IAE" for c in ALL) + " |",
+           "|---" * (len(ALL) + 1) + "|"]
+    with tempfile.TemporaryDirectory() as td:
+        tmp = Path(td)
+        for tag, num, den, u_max in cells:
+            path = _lti_file(tmp, tag, num, den, u_max)
+            row = [tag]
+            for law in ALL:
+                s = _run(path, [], law)
+                if isinstance(s, str):
+                    row.append(f"failed: {s}")
+                    continue
+                p = s["phases"][0]
+                row.append(f"{'yes' if s['converged'] else '**no**'} / "
+                           f"{_f(p['settling_time_s'])} / {p['iae']:.3g}")
+            out.append("| " + " | ".join(row) + " |")
+    return "\n".join(out)
+
+
+def rover_family() -> str:
+    robots = ("models/rover.xml", "models/rover.urdf", "models/diffbot.urdf")
+    out = ["### Rover family (flat 30 m, then the grade for 60 m, then flat 40 m; ±0.05 m/s band)",
+           "", "| robot | payload | grade | " + " | ".join(
+               f"{c} converged / worst settling s / IAE" for c in ALL) + " |",
+           "|---" * (len(ALL) + 3) + "|"]
+    for robot in robots:
+        mass = _run("rover-uphill", [f"rover.robot={robot}", "terrain.segments.1.length_m=1",
+                                     "terrain.segments.2.length_m=1"], "none")
+        m = mass["mass_kg"] if isinstance(mass, dict) else 0.0
+        for frac in (0.0, 0.5, 1.0):
+            for grade in (0.15, -0.15):
+                sets = [f"rover.robot={robot}", f"rover.payload_kg={frac * m:.3f}",
+                        "terrain.segments.1.length_m=60", f"terrain.segments.1.grade={grade}",
+                        "terrain.segments.2.length_m=40", "terrain.segments.2.grade=0"]
+                row = [robot.split("/")[-1], f"{frac:.0%}", f"{grade:+.0%}"]
+                for law in ALL:
+                    s = _run("rover-uphill", sets, law)
+                    if isinstance(s, str):
+                        row.append(f"failed: {s[:60]}")
+                        continue
+                    graded = s["phases"][1:]
+                    st = [p["settling_time_s"] for p in graded]
+                    worst = None if any(x is None for x in st) else max(st)
+                    iae = sum(p["iae"] for p in graded)
+                    row.append(f"{'yes' if s['converged'] else '**no**'} / {_f(worst)} / {iae:.3g}")
+                out.append("| " + " | ".join(row) + " |")
+    return "\n".join(out)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--part", default="all",
+                    choices=("gap", "welding-family", "rover-family", "all"))
+    ap.add_argument("--seeds", type=int, default=10)
+    a = ap.parse_args(argv)
+    parts = {"gap": lambda: gap(a.seeds), "welding-family": welding_family,
+             "rover-family": rover_family}
+    for name, fn in parts.items():
+        if a.part in (name, "all"):
+            print(fn(), end="\n\n", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
