@@ -41,11 +41,17 @@ Welding (``plant = "welding"``; output in K/s, torch power in kW)::
 
     output/y_k_per_s, output/y_true_k_per_s, output/y_d_k_per_s, error/e_k_per_s, input/u_kw
 
-Both plants::
+Any discrete linear plant (``plant = "lti"``; the units are the scenario's, so the names
+carry none)::
+
+    output/y, output/y_true, output/y_d, error/e, input/u
+
+Every plant::
 
     rc/bracket/universe_lo_<u>, rc/bracket/universe_hi_<u>
-                               the RC-SMFLC's universe of discourse (u = n or kw); the
-                               bracket plot also shows force/adaptive_n or input/u_kw
+                               the RC-SMFLC's universe of discourse (u = n or kw; lti:
+                               rc/bracket/universe_lo, without a unit); the bracket plot
+                               also shows force/adaptive_n or input/u_kw (input/u)
     rc/bracket/crossings_<u>   a point at every crossing of e = 0 (value: the output then)
     rc/delta_<u>               the step Delta = width / n
     rc/state/mode              +1 increase, -1 decrease (0: a law without modes)
@@ -133,10 +139,22 @@ class Series:
     shared: bool = False
 
 
+#: per plant: the unit suffix of its output's and input's entity names, and the units the
+#: plots' titles and the crossing lines name; an lti plant's units are the scenario's own
+_UNITS = {"rover": ("_mps", "_n", "m/s", "N"),
+          "welding": ("_k_per_s", "_kw", "K/s", "kW"),
+          "lti": ("", "", "output units", "input units")}
+
+
+def _units(plant: str) -> tuple[str, str, str, str]:
+    """``(y suffix, u suffix, y unit, u unit)`` of ``plant``'s entity names and labels."""
+    return _UNITS[plant]
+
+
 def _plant_series(plant: str) -> dict[str, Series]:
     """Trace key -> series, per plant (``e`` and ``grade_implied`` are derived)."""
+    ys, u, _, _ = _units(plant)
     if plant == "rover":
-        u = "n"
         table = {
             "y": Series("speed/v_mps", "v measured", dense=True),
             "y_true": Series("speed/v_true_mps", "v true", dense=True),
@@ -152,18 +170,17 @@ def _plant_series(plant: str) -> dict[str, Series]:
             "grade_implied": Series("grade/implied", "F_RC / (m g)"),
         }
     else:
-        u = "kw"
         table = {
-            "y": Series("output/y_k_per_s", "y measured", dense=True),
-            "y_true": Series("output/y_true_k_per_s", "y true", dense=True),
-            "y_d": Series("output/y_d_k_per_s", "y_d", shared=True),
-            "e": Series("error/e_k_per_s", "e = y - y_d", dense=True),
-            "u": Series("input/u_kw", "u"),
+            "y": Series(f"output/y{ys}", "y measured", dense=True),
+            "y_true": Series(f"output/y_true{ys}", "y true", dense=True),
+            "y_d": Series(f"output/y_d{ys}", "y_d", shared=True),
+            "e": Series(f"error/e{ys}", "e = y - y_d", dense=True),
+            "u": Series(f"input/u{u}", "u"),
         }
     table.update({
-        "universe_lo": Series(f"rc/bracket/universe_lo_{u}", "universe lo"),
-        "universe_hi": Series(f"rc/bracket/universe_hi_{u}", "universe hi"),
-        "delta": Series(f"rc/delta_{u}", "Delta"),
+        "universe_lo": Series(f"rc/bracket/universe_lo{u}", "universe lo"),
+        "universe_hi": Series(f"rc/bracket/universe_hi{u}", "universe hi"),
+        "delta": Series(f"rc/delta{u}", "Delta"),
         "mode": Series("rc/state/mode", "mode"),
         "events": Series("rc/state/events", "events"),
         "crossings": Series("rc/state/crossings", "crossings"),
@@ -175,8 +192,7 @@ def entity_paths(plant: str, rc: bool = True) -> list[str]:
     """The documented entity paths of a one-run recording of ``plant`` (RC-SMFLC: ``rc``)."""
     paths = [s.path for s in _plant_series(plant).values()]
     if rc:
-        u = "n" if plant == "rover" else "kw"
-        paths += [f"rc/bracket/crossings_{u}", "events/crossings"]
+        paths += [f"rc/bracket/crossings{_units(plant)[1]}", "events/crossings"]
     paths += ["events/phases", "scenario/parameters", "results/metrics"]
     if plant == "rover":
         paths += ["world", "world/terrain", "world/path"]
@@ -185,7 +201,7 @@ def entity_paths(plant: str, rc: bool = True) -> list[str]:
 
 def _output_path(plant: str) -> str:
     """The series the RC bracket plot draws between the universe bounds."""
-    return "force/adaptive_n" if plant == "rover" else "input/u_kw"
+    return "force/adaptive_n" if plant == "rover" else f"input/u{_units(plant)[1]}"
 
 
 # -- small typed helpers, one per kind of thing logged ------------------------------------------
@@ -606,7 +622,7 @@ def log_run(rec: rr.RecordingStream, result: RunResult, *, ctl: str | None = Non
     table = _plant_series(plant)
     values = _series_values(result)
     suffix = f"/{ctl}" if ctl else ""
-    u_unit = "N" if plant == "rover" else "kW"
+    _, u_tag, _, u_unit = _units(plant)
     index = Timelines(t, np.arange(n))
     event_based = bool(n and (tr.events[-1] > 0 or tr.crossings[-1] > 0))
     for key, s in table.items():
@@ -637,9 +653,8 @@ def log_run(rec: rr.RecordingStream, result: RunResult, *, ctl: str | None = Non
     if len(cross):
         out_key = "f_rc_n" if plant == "rover" else "u"
         out = values[out_key]
-        u_tag = "n" if plant == "rover" else "kw"
         color = PALETTE[color_index % len(PALETTE)] if ctl else [214, 39, 40]
-        log_points_series(rec, f"rc/bracket/crossings_{u_tag}{suffix}", ctl or "crossing",
+        log_points_series(rec, f"rc/bracket/crossings{u_tag}{suffix}", ctl or "crossing",
                           color, index, cross, out[cross])
         texts = [f"{ctl + ': ' if ctl else ''}crossing {int(tr.crossings[k])} of e = 0: output "
                  f"{out[k]:.4g} {u_unit}, universe [{tr.universe_lo[k]:.4g}, "
@@ -741,13 +756,13 @@ def blueprint(plant: str, compare: bool = False, first_ctl: str | None = None,
 
     The 3-D view follows the robot body ``chassis`` (its entity name under ``world/rover``).
     """
-    u = "n" if plant == "rover" else "kw"
+    ys, u, y_unit, u_unit = _units(plant)
     bracket = rrb.TimeSeriesView(
         origin="rc/bracket", name="RC-SMFLC: output inside its universe",
         contents=["$origin/**", f"+ /{_output_path(plant)}/**"])
     rc = rrb.Horizontal(
         bracket,
-        rrb.Vertical(rrb.TimeSeriesView(origin=f"rc/delta_{u}", name="RC-SMFLC: Delta"),
+        rrb.Vertical(rrb.TimeSeriesView(origin=f"rc/delta{u}", name="RC-SMFLC: Delta"),
                      rrb.TimeSeriesView(origin="rc/state", name="RC-SMFLC: mode, events, crossings")),
         column_shares=[2, 1], name="RC internals")
     docs = rrb.Tabs(
@@ -780,12 +795,12 @@ def blueprint(plant: str, compare: bool = False, first_ctl: str | None = None,
         layout = rrb.Horizontal(rrb.Vertical(scene, docs, row_shares=[3, 1]), plots,
                                 column_shares=[1, 1])
     else:
-        out_contents = (["+ $origin/y_true_k_per_s/**", "+ $origin/y_d_k_per_s"] if compare
+        out_contents = ([f"+ $origin/y_true{ys}/**", f"+ $origin/y_d{ys}"] if compare
                         else ["$origin/**"])
         plots = rrb.Vertical(
-            rrb.TimeSeriesView(origin="output", name="output y (K/s)", contents=out_contents),
-            rrb.TimeSeriesView(origin="input", name="input u (kW)"),
-            rrb.TimeSeriesView(origin="error", name="error (K/s)"),
+            rrb.TimeSeriesView(origin="output", name=f"output y ({y_unit})", contents=out_contents),
+            rrb.TimeSeriesView(origin="input", name=f"input u ({u_unit})"),
+            rrb.TimeSeriesView(origin="error", name=f"error ({y_unit})"),
             rc, row_shares=[2, 1.5, 1, 2], name="plots")
         layout = rrb.Horizontal(plots, docs, column_shares=[2, 1])
     return rrb.Blueprint(layout, collapse_panels=False)

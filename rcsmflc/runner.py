@@ -26,6 +26,7 @@ from . import controller as controllers
 from .config import ConfigError, to_dict
 from .metrics import PhaseSpan, phase_metrics
 from .plant import PlantFault, Terminated
+from .lti import LTIPlant
 from .scenario import Scenario, controller_where
 from .welding import WeldingPlant
 
@@ -56,7 +57,7 @@ class RunResult:
     ``error`` is None for a run that ran to its end; with ``run(..., partial=True)`` it holds
     why the run stopped early (``interrupted`` is True for Ctrl-C) and the trace holds the
     samples up to there.  ``model`` is the compiled ``mujoco.MjModel`` of a rover run (the
-    recording draws its geoms), None for the welding plant; ``visuals`` is what the recording
+    recording draws its geoms), None for the discrete plants (welding, lti); ``visuals`` is what the recording
     draws instead for a URDF robot (:meth:`rcsmflc.rover.RoverPlant.visual_bodies`).
     """
 
@@ -74,12 +75,13 @@ STOPS = (KeyboardInterrupt, PlantFault, FloatingPointError)
 
 
 # -- set-points ---------------------------------------------------------------------------------
-def welding_reference(scn: Scenario) -> tuple[np.ndarray, list[tuple[str, int, int]], float]:
-    """Set-point per sample and the phases ``(name, start, stop)`` of a welding scenario."""
-    dt = scn.welding.sample_period_s
+def phase_reference(scn: Scenario) -> tuple[np.ndarray, list[tuple[str, int, int]], float]:
+    """Set-point per sample, the phases ``(name, start, stop)`` and the sample period (s)
+    of a scenario of a discrete plant (welding, lti)."""
+    dt = scn.plant_section.sample_period_s
     values: list[np.ndarray] = []
     phases = []
-    prev = scn.welding.y0
+    prev = scn.plant_section.y0
     k = 0
     for i, (ph, n) in enumerate(zip(scn.phases, scn.phase_samples())):
         start = prev if ph.start is None else ph.start
@@ -116,7 +118,7 @@ def run(scn: Scenario, progress=None, *, partial: bool = False, bodies: bool = F
         from .rover_run import run_rover  # MuJoCo only needed for the rover
 
         return run_rover(scn, progress, partial=partial, bodies=bodies)
-    return _run_welding(scn, progress, partial)
+    return _run_discrete(scn, progress, partial)
 
 
 @contextmanager
@@ -144,10 +146,19 @@ def stop_message(exc: BaseException) -> str:
     return "interrupted (Ctrl-C)" if isinstance(exc, KeyboardInterrupt) else str(exc)
 
 
-def _run_welding(scn: Scenario, progress=None, partial: bool = False) -> RunResult:
-    w = scn.welding
-    ref, phases, dt = welding_reference(scn)
-    plant = WeldingPlant(dt, w.u_min, w.u_max, w.y0, w.noise_std)
+def discrete_plant(scn: Scenario) -> LTIPlant:
+    """The plant of a welding or lti scenario (the welding plant: the paper's coefficients)."""
+    w = scn.plant_section
+    if scn.plant == "welding":
+        return WeldingPlant(w.sample_period_s, w.u_min, w.u_max, w.y0, w.noise_std)
+    return LTIPlant(w.num, w.den, w.sample_period_s, w.u_min, w.u_max, w.y0, w.noise_std,
+                    w.allow_unstable)
+
+
+def _run_discrete(scn: Scenario, progress=None, partial: bool = False) -> RunResult:
+    w = scn.plant_section
+    ref, phases, dt = phase_reference(scn)
+    plant = discrete_plant(scn)
     ctl = controllers.make(scn.controller_name, scn.controller_params(), dt, w.u_min, w.u_max,
                            controller_where(scn.controller_name))
     # A piecewise set-point: its rate is that of the segment, not a smeared gradient.
@@ -182,7 +193,7 @@ def _run_welding(scn: Scenario, progress=None, partial: bool = False) -> RunResu
     wall = time.perf_counter() - wall0
     trace = rec.trace(phases, dt, ref)
     spans = [PhaseSpan(name, a, b, _band(scn, trace.y_d[a:b])) for name, a, b in phases]
-    summary = summarize(scn, ctl, trace, spans, dt, wall, discrete=True, plant_name="welding")
+    summary = summarize(scn, ctl, trace, spans, dt, wall, discrete=True, plant_name=scn.plant)
     if trials > 1:
         summary["trials"] = trials
     if stop is not None:

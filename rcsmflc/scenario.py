@@ -2,10 +2,11 @@
 
 A scenario names its plant and holds one section per concern::
 
-    name, description, plant = "welding" | "rover", seed, base (another scenario to extend:
-                  a built-in name, or a .toml path relative to the file that names it)
+    name, description, plant = "welding" | "lti" | "rover", seed, base (another scenario to
+                  extend: a built-in name, or a .toml path relative to the file that names it)
     [welding]     sample period, torch limits, initial output, noise     (welding plant)
-    [[phases]]    set-point segments: name, duration_s, start, end       (welding plant)
+    [lti]         num, den of G(z^-1), and the [welding] fields           (lti plant)
+    [[phases]]    set-point segments: name, duration_s, start, end       (welding, lti)
     [terrain]     kind, transition_m, [[terrain.segments]] length_m/grade (rover)
     [speed]       target_mps, ramp_s                                      (rover)
     [rover]       timestep_s, payload_kg, robot (.xml | .urdf), wheel overrides (rover)
@@ -28,9 +29,10 @@ import math
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any, ClassVar, Literal
 
 from . import controller as controllers
+from . import lti
 from .config import ConfigError, build, require, show
 from .rc_smflc import RCParams
 
@@ -53,6 +55,10 @@ SAMPLE_PERIOD_RANGE_S = (1e-6, 60.0)
 MAX_ABS_POWER_KW = 1000.0
 #: cooling rates (set-points, initial output, noise), K/s: real ones are at most hundreds
 MAX_ABS_RATE_K_PER_S = 1e4
+#: an lti plant's signals (input limits, set-points, initial output, noise) in its own
+#: units: the shipped ones are tens; 1e6 keeps every product with a coefficient (at most
+#: lti.MAX_ABS_COEFF = 1e6) near 1e12, far from overflow; a larger scale is a choice of units
+MAX_ABS_LTI_SIGNAL = 1e6
 #: rover physics timestep, s: MuJoCo's default is 2 ms (the shipped scenarios); 10 ms still
 #: tracks within 0.11 m/s, 0.2 s lets the rover fly off the terrain (max |e| 47 m/s); 0.1 ms
 #: is 20x finer than needed
@@ -82,9 +88,12 @@ MAX_NOISE_MPS = MAX_SPEED_MPS
 #: Kd (dimensionless, 0 shipped)
 MAX_KP_PER_S = 1000.0
 MAX_KD = 100.0
-#: sections that belong to one plant; the other plant ignores them, so giving them is a mistake
+#: sections that belong to some plants; the others ignore them, so giving them is a mistake
 PLANT_SECTIONS = {"welding": ("welding", "phases"),
+                  "lti": ("lti", "phases"),
                   "rover": ("terrain", "speed", "rover", "noise", "hybrid")}
+#: the plants stepped one sample of a difference equation at a time (the others: MuJoCo)
+DISCRETE_PLANTS = ("welding", "lti")
 
 
 def _within(value: float, lo: float, hi: float, field: str, unit: str = "") -> None:
@@ -102,19 +111,56 @@ class WeldingSection:
     y0: float = 0.0
     noise_std: float = 0.0
 
+    #: bounds and units of the input (limits) and of the output (y0, noise, set-points)
+    U_MAX: ClassVar[float] = MAX_ABS_POWER_KW
+    U_UNIT: ClassVar[str] = " kW"
+    Y_MAX: ClassVar[float] = MAX_ABS_RATE_K_PER_S
+    Y_UNIT: ClassVar[str] = " K/s"
+
     def validate(self) -> None:
         _within(self.sample_period_s, *SAMPLE_PERIOD_RANGE_S, "sample_period_s", " s")
-        _within(self.u_min, -MAX_ABS_POWER_KW, MAX_ABS_POWER_KW, "u_min", " kW")
-        _within(self.u_max, -MAX_ABS_POWER_KW, MAX_ABS_POWER_KW, "u_max", " kW")
+        _within(self.u_min, -self.U_MAX, self.U_MAX, "u_min", self.U_UNIT)
+        _within(self.u_max, -self.U_MAX, self.U_MAX, "u_max", self.U_UNIT)
         require(self.u_min < self.u_max, "u_min",
                 f"must be < u_max, got {show(self.u_min)} >= {show(self.u_max)}")
-        _within(self.y0, -MAX_ABS_RATE_K_PER_S, MAX_ABS_RATE_K_PER_S, "y0", " K/s")
-        _within(self.noise_std, 0.0, MAX_ABS_RATE_K_PER_S, "noise_std", " K/s")
+        _within(self.y0, -self.Y_MAX, self.Y_MAX, "y0", self.Y_UNIT)
+        _within(self.noise_std, 0.0, self.Y_MAX, "noise_std", self.Y_UNIT)
+
+
+@dataclass
+class LTISection(WeldingSection):
+    """Any discrete linear plant (:mod:`rcsmflc.lti`): ``num`` and ``den`` are the
+    coefficients of z^0, z^-1, ... of G(z^-1) (``den[0] = 1``), the other fields those of
+    the welding plant in the plant's own units.  The coefficient checks (empty, den[0],
+    order, delay, magnitude, stability unless ``allow_unstable``) are the plant's own,
+    :func:`rcsmflc.lti.check_coefficients`."""
+
+    num: list[float] = field(default_factory=list)
+    den: list[float] = field(default_factory=list)
+    allow_unstable: bool = False
+
+    U_MAX: ClassVar[float] = MAX_ABS_LTI_SIGNAL
+    U_UNIT: ClassVar[str] = " (input units)"
+    Y_MAX: ClassVar[float] = MAX_ABS_LTI_SIGNAL
+    Y_UNIT: ClassVar[str] = " (output units)"
+
+    def validate(self) -> None:
+        lti.check_coefficients(self.num, self.den, self.allow_unstable)
+        super().validate()
+        # the plant starts at rest at y0: some input within the limits must hold it there
+        g = lti.dc_gain(self.num, self.den)
+        require(g != 0.0 or self.y0 == 0.0, "y0", f"must be 0: the plant's DC gain is 0, so "
+                f"no input holds another output at rest, got {show(self.y0)}")
+        u = lti.rest_input(self.num, self.den, self.y0)
+        require(self.u_min <= u <= self.u_max, "y0",
+                f"= {show(self.y0)} is held at rest by u = y0 / DC gain = {u:.6g}, outside "
+                f"[u_min, u_max] = [{show(self.u_min)}, {show(self.u_max)}]")
 
 
 @dataclass
 class Phase:
-    """One set-point segment: from ``start`` (default: the previous end) to ``end``."""
+    """One set-point segment: from ``start`` (default: the previous end) to ``end``, in the
+    plant's output units (their range is the plant section's: Scenario.validate)."""
 
     name: str = ""
     duration_s: float = 1.0
@@ -124,9 +170,6 @@ class Phase:
     def validate(self) -> None:
         # the upper bound is the run's step cap (Scenario.validate: it needs the sample period)
         require(self.duration_s > 0, "duration_s", f"must be > 0, got {show(self.duration_s)}")
-        _within(self.end, -MAX_ABS_RATE_K_PER_S, MAX_ABS_RATE_K_PER_S, "end", " K/s")
-        if self.start is not None:
-            _within(self.start, -MAX_ABS_RATE_K_PER_S, MAX_ABS_RATE_K_PER_S, "start", " K/s")
 
 
 @dataclass
@@ -260,9 +303,10 @@ class Scenario:
 
     name: str = ""
     description: str = ""
-    plant: Literal["welding", "rover"] = "welding"
+    plant: Literal["welding", "rover", "lti"] = "welding"
     seed: int = 0
     welding: WeldingSection = field(default_factory=WeldingSection)
+    lti: LTISection = field(default_factory=LTISection)
     phases: list[Phase] = field(default_factory=list)
     terrain: TerrainSection = field(default_factory=lambda: TerrainSection(rolling=True))
     speed: SpeedSection = field(default_factory=SpeedSection)
@@ -274,27 +318,44 @@ class Scenario:
 
     def validate(self) -> None:
         require(0 <= self.seed <= MAX_SEED, "seed", f"must be in [0, {MAX_SEED}], got {show(self.seed)}")
-        if self.plant == "welding":
+        if self.plant == "lti":
+            # a scenario without [lti] has the default section, which build() did not check
+            try:
+                self.lti.validate()
+            except ConfigError as exc:
+                raise ConfigError(f"lti.{exc}") from None
+        if self.plant in DISCRETE_PLANTS:
             require(len(self.phases) > 0, "phases", "must list at least one phase")
+            sec = self.plant_section
+            for i, ph in enumerate(self.phases):
+                _within(ph.end, -sec.Y_MAX, sec.Y_MAX, f"phases[{i}].end", sec.Y_UNIT)
+                if ph.start is not None:
+                    _within(ph.start, -sec.Y_MAX, sec.Y_MAX, f"phases[{i}].start", sec.Y_UNIT)
         _check_controller(self.controller)
         self._check_steps()
+
+    @property
+    def plant_section(self) -> WeldingSection:
+        """The section of a discrete plant: ``[lti]`` or ``[welding]``."""
+        return self.lti if self.plant == "lti" else self.welding
 
     def _check_steps(self) -> None:
         """At most :data:`MAX_STEPS` simulated steps, so no accepted input runs for hours
         or fills the memory (checked in floats: 1e300 / 1e-6 is inf, not an overflow)."""
-        if self.plant == "welding":
-            dt = self.welding.sample_period_s
+        if self.plant in DISCRETE_PLANTS:
+            dt = self.plant_section.sample_period_s
             for i, ph in enumerate(self.phases):
                 require(ph.duration_s / dt <= MAX_STEPS, f"phases[{i}].duration_s",
                         f"= {show(ph.duration_s)} s is {show(ph.duration_s / dt)} samples of "
-                        f"welding.sample_period_s = {show(dt)} s, more than {show(MAX_STEPS)} per run")
+                        f"{self.plant}.sample_period_s = {show(dt)} s, more than "
+                        f"{show(MAX_STEPS)} per run")
             params = build(controllers.get(self.controller_name).Params, self.controller_params(),
                            controller_where(self.controller_name))
             trials = getattr(params, "trials", 1)  # iterative learning repeats the run
             steps = sum(self.phase_samples()) * trials
             per_trial = f" x controller.{self.controller_name}.trials = {trials}" if trials > 1 else ""
             require(steps <= MAX_STEPS, "phases",
-                    f"make {show(float(steps))} samples in all (duration_s / welding."
+                    f"make {show(float(steps))} samples in all (duration_s / {self.plant}."
                     f"sample_period_s{per_trial}), more than {show(MAX_STEPS)} per run")
         else:
             dt = self.rover.timestep_s
@@ -309,8 +370,8 @@ class Scenario:
                     f"more than {show(MAX_STEPS)} per run")
 
     def phase_samples(self) -> list[int]:
-        """Samples of each welding phase (at least one)."""
-        dt = self.welding.sample_period_s
+        """Samples of each phase of a discrete plant (at least one)."""
+        dt = self.plant_section.sample_period_s
         return [max(1, round(ph.duration_s / dt)) for ph in self.phases]
 
     def rover_time_limit_s(self, length_m: float) -> float:
@@ -495,16 +556,17 @@ def load(ref: str, overrides: list[str] | tuple[str, ...] = (), controller: str 
 
 
 def _reject_other_plant(data: dict) -> None:
-    """A section of the other plant would be ignored: refuse it, naming section and plant."""
+    """A section of another plant would be ignored: refuse it, naming section and plant."""
     plant = data.get("plant", "welding")
     if not isinstance(plant, str) or plant not in PLANT_SECTIONS:
         return  # build() names the allowed plants
-    for other, sections in PLANT_SECTIONS.items():
-        for key in sections:
-            if other != plant and key in data:
-                raise ConfigError(f"{key}: only for the {other} plant; scenario "
-                                  f"{data.get('name')!r} has plant = {plant!r} (its sections: "
-                                  f"{', '.join(PLANT_SECTIONS[plant])})")
+    own = PLANT_SECTIONS[plant]
+    for key in data:
+        owners = [p for p, sections in PLANT_SECTIONS.items() if key in sections]
+        if owners and key not in own:
+            raise ConfigError(f"{key}: only for the {' or '.join(owners)} plant; scenario "
+                              f"{data.get('name')!r} has plant = {plant!r} (its sections: "
+                              f"{', '.join(own)})")
 
 
 def _reject_nonfinite(node: Any, where: str) -> None:
