@@ -1,8 +1,10 @@
 """Shared fixtures of the controller, fuzzy and CLI tests.
 
 * ``controller_name`` is parametrized over every registered controller
-  (:func:`rcsmflc.controller.names`), ``welding_scenario`` over every built-in scenario whose
-  plant is ``welding`` (read from ``scenarios/`` at collection time).
+  (:func:`rcsmflc.controller.names`), ``welding_scenario`` over every built-in scenario of
+  the welding process: plant ``welding`` (the cooling rate) or ``lti`` (the shipped lti
+  scenarios are its other thermal outputs, NS and HZ), read from ``scenarios/`` at
+  collection time.
 * ``cli`` runs :func:`rcsmflc.cli.main` in-process (fast) and returns ``(rc, stdout, stderr)``;
   ``cli_json`` runs ``rcsmflc run ... --json`` in-process and returns the parsed object.
 * ``run_cli`` runs the real command line in a subprocess (``python -m rcsmflc.cli``).
@@ -37,7 +39,8 @@ settings.load_profile("rcsmflc")
 
 
 def welding_scenario_names() -> list[str]:
-    """Built-in scenarios whose plant is the welding model."""
+    """Built-in scenarios of a discrete plant: the welding model and the lti plant (every
+    shipped lti scenario is a thermal output of the welding process)."""
     out = []
     for name, path in scenarios.builtin().items():
         try:
@@ -45,7 +48,7 @@ def welding_scenario_names() -> list[str]:
         except scenarios.ConfigError:
             out.append(name)  # unreadable: let the test that runs it report the error
             continue
-        if raw.get("plant", "welding") == "welding":
+        if raw.get("plant", "welding") in scenarios.DISCRETE_PLANTS:
             out.append(name)
     return out
 
@@ -112,7 +115,7 @@ def scenario_phases():
             pytest.fail(f"scenario {name!r} is missing from scenarios/ "
                         f"(built-in: {', '.join(scenarios.builtin())})")
         scn = scenarios.load(name)
-        prev = scn.welding.y0
+        prev = scn.plant_section.y0
         out = []
         for i, ph in enumerate(scn.phases):
             start = prev if ph.start is None else ph.start
