@@ -23,7 +23,7 @@ from rcsmflc.plant import PlantFault
 from rcsmflc.welding import DEN, NUM, WeldingPlant
 
 RERUN = Path(sys.executable).parent / "rerun"
-NS, HZ = "welding-nugget-step", "welding-haz-step"
+NS, HZ = "welding-ns-step", "welding-hz-step"
 #: a line of an error message is short (as in test_scenario.py)
 MAX_MESSAGE_CHARS = 250
 
