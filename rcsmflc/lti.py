@@ -26,9 +26,9 @@ from .config import require, show
 from .plant import Observation, PlantFault
 
 #: order of the plant, max(len(num without its leading zeros), len(den)) - 1: the paper's
-#: thermal outputs are of order 1-2, the issue's plant families of order 2; beyond 10 the
-#: roots of the denominator (the stability check) lose their accuracy and no such model is
-#: identified from a process like these
+#: thermal outputs are of order 1-2, the issue's plant families of order 2 (issue 12 sets
+#: this bound); the roots of a polynomial of high degree, which the stability check
+#: computes, are ever more sensitive to its coefficients
 MAX_ORDER = 10
 #: pure delay (leading zeros of num), samples: the issue's family goes to 10; 10,000 is
 #: 100 s at the welding plant's 10 ms, longer than any shipped run; the delay line holds
@@ -38,8 +38,11 @@ MAX_DELAY_SAMPLES = 10_000
 #: (at most 1e6 by the scenario's bounds) far from overflow
 MAX_ABS_COEFF = 1e6
 #: a pole is unstable from |z| = 1 on (an integrator, z = 1, included); ``allow_unstable``
-#: lifts the refusal, and a diverging output then stops the run as a plant fault
-UNIT_CIRCLE = 1.0
+#: lifts the refusal, and a diverging output then stops the run as a plant fault.  Poles are
+#: refused from |z| = 1 - 1e-6 on: numpy.roots puts a double pole at z = 1 at 1 +- 1.5e-8
+#: (sqrt of the float epsilon), either side of the circle, and a pole at 1 - 1e-6 decays
+#: over 1e6 samples, the run's step cap: within any run it is an integrator
+STABLE_RADIUS = 1.0 - 1e-6
 
 
 def split_delay(num: Sequence[float]) -> tuple[int, tuple[float, ...]]:
@@ -84,10 +87,10 @@ def check_coefficients(num: Sequence[float], den: Sequence[float],
     Raises
     ------
     ConfigError
-        (a ``ValueError``) naming ``num`` or ``den`` (a scenario prefixes ``lti.``): an empty or all-zero
-        ``num``, ``den[0] != 1``, an order above :data:`MAX_ORDER`, a delay above
-        :data:`MAX_DELAY_SAMPLES`, a coefficient beyond :data:`MAX_ABS_COEFF` (or not
-        finite), or a pole on or outside the unit circle unless ``allow_unstable``.
+        A ``ValueError`` naming ``num`` or ``den`` (a scenario prefixes ``lti.``): an empty
+        or all-zero ``num``, ``den[0] != 1``, an order above :data:`MAX_ORDER`, a delay
+        above :data:`MAX_DELAY_SAMPLES`, a coefficient beyond :data:`MAX_ABS_COEFF` (or not
+        finite), or a pole at |z| >= :data:`STABLE_RADIUS` unless ``allow_unstable``.
     """
     for field, coeffs in (("num", num), ("den", den)):
         require(len(coeffs) > 0, field, "must list at least one coefficient (of z^0, z^-1, ...)")
@@ -107,13 +110,14 @@ def check_coefficients(num: Sequence[float], den: Sequence[float],
             f"{delay} samples), more than {MAX_DELAY_SAMPLES}")
     n = order(num, den)
     require(n <= MAX_ORDER, "num" if len(rest) > len(den) else "den",
-            f"make a plant of order {n}, more than {MAX_ORDER} "
+            f"makes a plant of order {n}, more than {MAX_ORDER} "
             f"(order = max(len(num) - leading zeros, len(den)) - 1)")
     if not allow_unstable:
         p = poles(den)
         worst = float(np.max(np.abs(p))) if len(p) else 0.0
-        require(worst < UNIT_CIRCLE, "den", f"has a pole at |z| = {worst:.6g} >= 1 (an "
-                f"unstable plant): give poles inside the unit circle, or allow_unstable = true")
+        require(worst < STABLE_RADIUS, "den", f"has a pole at |z| = {worst:.6g}, not inside "
+                f"the unit circle (|z| < {show(STABLE_RADIUS)}): an unstable plant; allow it "
+                f"with allow_unstable = true")
 
 
 class LTIPlant:

@@ -195,7 +195,8 @@ def run_set(scenario: str, *sets: str) -> list[str]:
     (["lti.u_min=10"], ["lti.u_min", "must be < u_max"]),
     (["lti.u_min=5", "lti.u_max=-5"], ["lti.u_min", "must be < u_max"]),
     (["lti.den=[1, -1.1]"], ["lti.den", "1.1", "allow_unstable"]),
-    (["lti.den=[1, -1]"], ["lti.den", "|z| = 1", "allow_unstable"]),
+    (["lti.den=[1, -1]"], ["lti.den", "|z| = 1,", "allow_unstable"]),
+    (["lti.den=[1, -2, 1]"], ["lti.den", "allow_unstable"]),
     (["lti.num=[1e7]"], ["lti.num[0]", "1e+06"]),
     (["lti.u_max=1e7"], ["lti.u_max", "1e+06"]),
     (["lti.noise_std=-1"], ["lti.noise_std"]),
@@ -219,7 +220,7 @@ def test_a_stable_pole_just_inside_the_unit_circle_is_accepted():
     scenario loads; |z| = 1.0 exactly (den = [1, -1.86, 1]) is refused."""
     assert np.abs(lti.poles([1.0, -1.86, 0.9801])).max() == pytest.approx(0.99)
     scenarios.load(NS, ["lti.den=[1, -1.86, 0.9801]"])
-    with pytest.raises(scenarios.ConfigError, match=r"lti\.den has a pole at \|z\| = 1 "):
+    with pytest.raises(scenarios.ConfigError, match=r"lti\.den has a pole at \|z\| = 1,"):
         scenarios.load(NS, ["lti.den=[1, -1.86, 1]"])
 
 
