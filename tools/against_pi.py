@@ -102,13 +102,20 @@ def gap(seeds: int) -> str:
 
 
 def _lti_file(tmp: Path, tag: str, num, den, u_max: float) -> str:
-    """welding-step's step and PI behind ``plant = "lti"`` with other coefficients."""
-    base = scenarios.builtin()["welding-step"]
+    """welding-step's step, band and PI gains behind ``plant = "lti"`` with other
+    coefficients (a scenario is data: written as a file, run like any other)."""
+    ws = scenarios.load("welding-step")
+    pid = ws.controller_params("pid")
+    phases = ", ".join(f'{{ name = "{ph.name}", duration_s = {ph.duration_s!r}, '
+                       f'start = {ph.start!r}, end = {ph.end!r} }}' for ph in ws.phases)
     text = (f'description = "welding family: {tag}"\nplant = "lti"\n'
-            f'base = "{base}"\n\n[lti]\nsample_period_s = 0.01\nu_min = 0.0\n'
-            f'u_max = {u_max!r}\ny0 = 0.0\nnum = {list(num)!r}\nden = {list(den)!r}\n')
+            f"phases = [{phases}]\n\n[lti]\nsample_period_s = {ws.welding.sample_period_s!r}\n"
+            f"u_min = 0.0\nu_max = {u_max!r}\ny0 = 0.0\nnum = {list(num)!r}\n"
+            f"den = {list(den)!r}\n\n[controller]\nname = \"rcsmflc\"\n\n[controller.pid]\n"
+            + "".join(f"{k} = {v!r}\n" for k, v in pid.items())
+            + f"\n[metrics]\nband_rel = {ws.metrics.band_rel!r}\n")
     path = tmp / f"family-{len(list(tmp.iterdir()))}.toml"
-    path.write_text(text)
+    path.write_text(text.replace("'", '"'))
     return str(path)
 
 
