@@ -160,9 +160,11 @@ def rover_family() -> str:
                f"{c} converged / worst settling s / IAE" for c in ALL) + " |",
            "|---" * (len(ALL) + 3) + "|"]
     for robot in robots:
-        mass = _run("rover-uphill", [f"rover.robot={robot}", "terrain.segments.1.length_m=1",
-                                     "terrain.segments.2.length_m=1"], "none")
-        m = mass["mass_kg"] if isinstance(mass, dict) else 0.0
+        probe = _run("rover-uphill", [f"rover.robot={robot}", "terrain.segments.1.length_m=10",
+                                      "terrain.segments.2.length_m=10"], "none")
+        if isinstance(probe, str):
+            raise SystemExit(f"{robot}: {probe}")
+        m = probe["mass_kg"]
         for frac in (0.0, 0.5, 1.0):
             for grade in (0.15, -0.15):
                 sets = [f"rover.robot={robot}", f"rover.payload_kg={frac * m:.3f}",
