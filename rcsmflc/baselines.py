@@ -52,6 +52,10 @@ class PIDParams:
     """PID gains in plant-input units per output unit (``kp``), per unit·s (``ki``), per
     unit/s (``kd``); ``u_bias`` is added to the output; ``derivative_filter_s`` filters D.
 
+    ``u_bias`` left at ``None`` (default) is the input that holds the plant at rest where it
+    starts (the controller's ``u_initial``, clipped to the limits: a bumpless start; 0 for
+    the rover's adaptive term, whose feedforward carries the rest).
+
     ``tuning`` says where the gains come from: ``"manual"`` (``kp``, ``ki``, ``kd`` as given)
     or ``"critical-damping"`` (the rover only: the PI as the hybrid law's adaptive term with
     the gains of :meth:`critically_damped`, computed at run time from the robot's own m_eff
@@ -61,7 +65,7 @@ class PIDParams:
     kp: float = 0.05
     ki: float = 0.1
     kd: float = 0.0
-    u_bias: float = 0.0
+    u_bias: float | None = None
     derivative_filter_s: float = 0.0
     tuning: Literal["manual", "critical-damping"] = "manual"
 
@@ -94,7 +98,14 @@ class PIDParams:
 @register
 class PID(Controller):
     """``u = u_bias - (kp e + ki ∫e + kd edot)``; the integral is frozen while the output is
-    saturated in the direction the integral pushes (anti-windup)."""
+    saturated in the direction the integral pushes (anti-windup).
+
+    Attributes
+    ----------
+    u_bias : float
+        The bias in use: ``u_bias`` of the parameters, or for ``None`` ``u_initial`` clipped
+        to the limits.
+    """
 
     name = "pid"
     Params = PIDParams
@@ -105,6 +116,9 @@ class PID(Controller):
                 f"= {self.p.tuning!r} needs the rover's hybrid law (m_eff and hybrid.kp); "
                 "on this plant use 'manual' with kp, ki and kd")
         self._reset_common(self.p.u_bias)
+        # the default starts inside the limits like any law's output; a bias the user sets
+        # is the law's constant term and is used as given
+        self.u_bias = self.u if self.p.u_bias is None else self.p.u_bias
         self.integral = 0.0
         self._d = Differentiator(self.dt_s, self.p.derivative_filter_s)
 
@@ -116,7 +130,7 @@ class PID(Controller):
         push = -e
         if not ((saturation > 0 and push > 0) or (saturation < 0 and push < 0)):
             self.integral += e * self.dt_s
-        u = p.u_bias - (p.kp * e + p.ki * self.integral + p.kd * edot)
+        u = self.u_bias - (p.kp * e + p.ki * self.integral + p.kd * edot)
         if u > self.u_max or u < self.u_min:
             # Back off the integral so the unclipped output sits on the limit.
             lim = self.u_max if u > self.u_max else self.u_min
@@ -194,12 +208,17 @@ class SMCParams:
 
 
 class _SlidingBase(Controller):
-    """Equivalent-control part shared by the family (eqs. 6, 20-23)."""
+    """Equivalent-control part shared by the family (eqs. 6, 20-23).
+
+    Each output is computed afresh from the model (``f_hat`` carries the rest), so the
+    initial output ``u_initial`` matters only as the value held if the first measurement is
+    not finite.
+    """
 
     Params = SMCParams
 
     def reset(self) -> None:
-        self._reset_common(0.0)
+        self._reset_common()
         self._de = Differentiator(self.dt_s, self.p.derivative_filter_s)
         self._dy = Differentiator(self.dt_s, self.p.derivative_filter_s)
         self._dr = Differentiator(self.dt_s, self.p.derivative_filter_s)
@@ -390,6 +409,10 @@ class ILCParams:
         proper one, more behind a dead time.
     derivative_filter_s : float
         Low-pass time constant of the error derivative of eq. (48), s.
+    u0 : float or None
+        The first trial's input at every sample (the table before any learning), clipped to
+        the limits; ``None`` (default): the input that holds the plant at rest where it
+        starts (the controller's ``u_initial``).
     """
 
     g1: float = 0.02
@@ -397,6 +420,7 @@ class ILCParams:
     trials: int = 10
     relative_degree: int = 0
     derivative_filter_s: float = 0.0
+    u0: float | None = None
 
     def validate(self) -> None:
         require(1 <= self.trials <= MAX_TRIALS, "trials",
@@ -434,7 +458,8 @@ class ILC(Controller):
     Params = ILCParams
 
     def reset(self) -> None:
-        self._reset_common(0.0)
+        self._reset_common(self.p.u0)
+        self._u_untrained = self.u  # the table's value where no trial has reached yet
         self.trial = 0
         self._table: list[float] = []
         self._ys: list[float] = []
@@ -450,7 +475,12 @@ class ILC(Controller):
         self._yds.append(y_d)
         k = self._k
         self._k += 1
-        return self._table[k] if k < len(self._table) else (self._table[-1] if self._table else 0.0)
+        return self._table[k] if k < len(self._table) else self._table_end()
+
+    def _table_end(self) -> float:
+        """The input past the learned table's end: its last value, or before any learning
+        the initial output."""
+        return self._table[-1] if self._table else self._u_untrained
 
     def trial_errors(self) -> list[float]:
         """The trial's errors ``e(t + r) = y_d(t + r) - y(t + r)``, one per input that moved a
@@ -462,7 +492,7 @@ class ILC(Controller):
     def end_trial(self) -> None:
         err = self.trial_errors()
         n = len(self._ys)
-        table = self._table + [self._table[-1] if self._table else 0.0] * (n - len(self._table))
+        table = self._table + [self._table_end()] * (n - len(self._table))
         p = self.p
         d = Differentiator(self.dt_s, p.derivative_filter_s)
         step = [p.g1 * e + p.q1 * d(e) for e in err]
@@ -479,9 +509,13 @@ class ILC(Controller):
 # -- no control ----------------------------------------------------------------------------------
 @dataclass
 class NoneParams:
-    """A constant output (``u0``): the hybrid's PD + feedforward alone, or open loop."""
+    """A constant output (``u0``): the hybrid's PD + feedforward alone, or open loop.
 
-    u0: float = 0.0
+    ``u0`` left at ``None`` (default) is the input that holds the plant at rest where it
+    starts (the controller's ``u_initial``, clipped to the limits; 0 on the rover).
+    """
+
+    u0: float | None = None
 
 
 @register

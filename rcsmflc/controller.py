@@ -17,6 +17,12 @@ records them at those steps only.
 A non-finite measurement never reaches the plant: :meth:`Controller.update` holds the last
 output, counts the sample in ``held_nonfinite`` and the runner reports it (the JSON's
 ``held_nonfinite_measurements``); so does a NaN produced inside a law by overflow.
+
+A controller that takes over a plant at rest starts from the input that holds it there
+(bumpless transfer): ``u_initial``, given by the runner from the plant (a discrete plant's
+:attr:`~rcsmflc.lti.LTIPlant.u_initial`; 0 for the rover's adaptive term, whose
+feedforward carries the rest).  A law's own initial output (``u0``, PID's ``u_bias``)
+overrides it when set; left at ``None`` it is ``u_initial``, clipped to the limits.
 """
 
 from __future__ import annotations
@@ -33,6 +39,18 @@ class Controller:
     """Base class: shared bookkeeping, the non-finite guard and inspection attributes.
 
     Subclasses implement :meth:`_update` and :meth:`reset`.
+
+    Parameters
+    ----------
+    params : dataclass
+        The controller's :attr:`Params`, validated.
+    dt_s : float
+        Sample period, s.
+    u_min, u_max : float
+        Actuator limits, plant-input units.
+    u_initial : float
+        The input that holds the plant at rest where it starts (plant-input units): the
+        output a law starts from unless its parameters set one (see the module docstring).
     """
 
     #: registry name, e.g. ``"rcsmflc"``
@@ -40,20 +58,26 @@ class Controller:
     #: parameter dataclass of the controller
     Params: type = object
 
-    def __init__(self, params: Any, dt_s: float, u_min: float, u_max: float) -> None:
+    def __init__(self, params: Any, dt_s: float, u_min: float, u_max: float,
+                 u_initial: float = 0.0) -> None:
         if not (dt_s > 0 and math.isfinite(dt_s)):
             raise ConfigError(f"sample period must be > 0, got {dt_s}")
         if not u_min < u_max:
             raise ConfigError(f"u_min must be < u_max, got {u_min} >= {u_max}")
+        if not math.isfinite(u_initial):
+            raise ConfigError(f"u_initial must be finite, got {u_initial}")
         self.p = params
         self.dt_s = float(dt_s)
         self.u_min = float(u_min)
         self.u_max = float(u_max)
+        self.u_initial = float(u_initial)
         self.reset()
 
     # -- inspection state shared by all controllers ---------------------------------------
-    def _reset_common(self, u0: float = 0.0) -> None:
-        self.u = min(max(float(u0), self.u_min), self.u_max)
+    def _reset_common(self, u0: float | None = None) -> None:
+        """Reset the inspection state; the output starts at ``u0`` (``None``:
+        :attr:`u_initial`), clipped to the limits."""
+        self.u = self._initial_output(u0)
         self.mode = 0
         self.delta = NAN
         self.universe_lo = NAN
@@ -61,6 +85,11 @@ class Controller:
         self.events = 0
         self.crossings = 0
         self.held_nonfinite = 0
+
+    def _initial_output(self, u0: float | None) -> float:
+        """``u0`` (``None``: :attr:`u_initial`) clipped to the limits: where a law starts."""
+        u0 = self.u_initial if u0 is None else u0
+        return min(max(float(u0), self.u_min), self.u_max)
 
     def reset(self) -> None:  # pragma: no cover - abstract
         raise NotImplementedError
@@ -125,10 +154,11 @@ def get(name: str) -> type[Controller]:
 
 
 def make(name: str, params: dict | None, dt_s: float, u_min: float, u_max: float,
-         where: str = "controller") -> Controller:
-    """Build controller ``name`` from a parameter mapping (validated)."""
+         where: str = "controller", u_initial: float = 0.0) -> Controller:
+    """Build controller ``name`` from a parameter mapping (validated); ``u_initial`` is the
+    input that holds the plant at rest where it starts (see :class:`Controller`)."""
     cls = get(name)
-    return cls(build(cls.Params, params or {}, where), dt_s, u_min, u_max)
+    return cls(build(cls.Params, params or {}, where), dt_s, u_min, u_max, u_initial)
 
 
 def _load_all() -> None:

@@ -96,13 +96,15 @@ class RCParams:
         Membership function shape.
     sigma_factor : float
         Gaussian width relative to the subset spacing.
-    u0 : float
-        Initial control value (eq. 46), clipped to the actuator limits.
+    u0 : float or None
+        Initial control value (eq. 46), clipped to the actuator limits; ``None`` (default):
+        the input that holds the plant at rest where it starts (the controller's
+        ``u_initial``, a bumpless start; 0 on the rover, whose feedforward carries the rest).
     initial_mode : {1, -1}
         First control action: increase (+1) or decrease (-1).
     universe_lo, universe_hi : float or None
         Initial universe; ``None`` = the actuator limits (faithful law) or a window of
-        ``initial_width_frac`` of the actuator range around ``u0`` (robust law).
+        ``initial_width_frac`` of the actuator range around the initial output (robust law).
     event_period_s, edot_filter_s, noise_sigmas, refractory_events, expand_after_events,
     expand_factor, progress_ratio, bracket_margin, anti_windup, track_setpoint,
     track_lead_events, initial_width_frac,
@@ -114,7 +116,7 @@ class RCParams:
     n_subsets: int = 7
     shape: Literal["triangular", "gaussian"] = "triangular"
     sigma_factor: float = 0.6
-    u0: float = 0.0
+    u0: float | None = None
     initial_mode: Literal[1, -1] = 1
     universe_lo: float | None = None
     universe_hi: float | None = None

@@ -101,7 +101,9 @@ def build_hybrid(scn: Scenario, plant: RoverPlant) -> Hybrid:
                 f"(ki = m_eff Kp^2 / (4 (1 + Kd)), kp = kd = 0); to give gains by hand set "
                 f"{where}.tuning = 'manual'")
         params = params.critically_damped(m_eff, h.kp, h.kd)
-    adaptive = cls(params, plant.dt_s, plant.u_min, plant.u_max)
+    # The adaptive term starts at 0 even at rest: the feedforward and the PD carry the
+    # hybrid's output, F_RC only the unknown remainder (grade, payload, rolling resistance).
+    adaptive = cls(params, plant.dt_s, plant.u_min, plant.u_max, u_initial=0.0)
     return Hybrid(adaptive, plant.nominal_mass_kg, plant.reflected_inertia_kg, h.kp, h.kd,
                   plant.dt_s, plant.u_min, plant.u_max, h.derivative_filter_s, h.speed_filter_s)
 

@@ -159,8 +159,9 @@ def _run_discrete(scn: Scenario, progress=None, partial: bool = False) -> RunRes
     w = scn.plant_section
     ref, phases, dt = phase_reference(scn)
     plant = discrete_plant(scn)
+    # bumpless start: the controller takes over the plant at rest from the input holding it
     ctl = controllers.make(scn.controller_name, scn.controller_params(), dt, w.u_min, w.u_max,
-                           controller_where(scn.controller_name))
+                           controller_where(scn.controller_name), u_initial=plant.u_initial)
     # A piecewise set-point: its rate is that of the segment, not a smeared gradient.
     rate = np.diff(np.concatenate([[w.y0], ref])) / dt
     for _, a, b in phases:
