@@ -1,5 +1,5 @@
-"""Every registered controller behind the one interface: bounded, finite outputs, and the
-non-finite measurement guard.
+"""Every registered controller behind the one interface: bounded, finite outputs, the
+non-finite measurement guard and the bumpless start from ``u_initial``.
 
 ``controller_name`` is parametrized over :func:`rcsmflc.controller.names` (conftest), each
 with its defaults and with the parameters the ``welding-step`` scenario gives it.
@@ -147,3 +147,36 @@ def test_every_controller_exposes_the_inspection_attributes(controller_name):
     for attr in ("mode", "delta", "universe_lo", "universe_hi", "events", "crossings",
                  "held_nonfinite"):
         assert hasattr(ctl, attr), attr
+
+
+#: the laws with an initial output of their own, and the parameter that sets it
+START_KEY = {"rcsmflc": "u0", "rcsmflc-faithful": "u0", "rcsmflc-scaled": "u0",
+             "pid": "u_bias", "none": "u0", "ilc": "u0"}
+
+
+def test_every_controller_starts_at_u_initial_clipped_to_the_limits(controller_name):
+    """Before its first sample every controller's output (the value a non-finite first
+    reading holds) is the u_initial it was built with: 3 within [0, 10], 10 for 20."""
+    for u_initial, start in ((3.0, 3.0), (20.0, 10.0), (-5.0, 0.0)):
+        ctl = controllers.make(controller_name, {}, 0.01, 0.0, 10.0, u_initial=u_initial)
+        assert ctl.u == start
+        assert ctl.update(math.nan, 5.0, 0.0, 0) == start
+
+
+@pytest.mark.parametrize("name", sorted(START_KEY))
+def test_a_law_at_the_set_point_starts_from_u_initial_unless_its_parameters_set_a_start(name):
+    """Bumpless start: built with u_initial = 3 and given e = 0, a law's first output is 3
+    within its first step (one subset, ``delta``, for the faithful RC law, which acts at
+    every sample; exactly 3 for the others); its own u0 (PID: u_bias) = 1 overrides it."""
+    ctl = controllers.make(name, {}, 0.01, 0.0, 10.0, u_initial=3.0)
+    first_step = ctl.delta if name == "rcsmflc-faithful" else 0.0
+    assert abs(ctl.update(5.0, 5.0, 0.0, 0) - 3.0) <= first_step * (1 + 1e-12)
+    own = controllers.make(name, {START_KEY[name]: 1.0}, 0.01, 0.0, 10.0, u_initial=3.0)
+    assert own.u == 1.0
+
+
+@pytest.mark.parametrize("bad", [math.nan, math.inf])
+def test_a_non_finite_u_initial_is_refused_naming_it(bad):
+    """A library caller's u_initial must be finite: ConfigError naming u_initial."""
+    with pytest.raises(controllers.ConfigError, match="u_initial must be finite"):
+        controllers.make("rcsmflc", {}, 0.01, 0.0, 10.0, u_initial=bad)

@@ -2,8 +2,9 @@
 
 The plant is checked against its difference equation and closed forms, the welding plant
 as the lti plant with the paper's coefficients (issue 12, part 8's welding-plant test),
-every refused ``[lti]`` input through the real command line (the ``cli`` fixture), and the
-shipped NS / HZ scenarios with the default controller.  Nothing is mocked.
+every refused ``[lti]`` input through the real command line (the ``cli`` fixture), the
+shipped NS / HZ scenarios with the default controller, and a controller taking over the
+plant at rest from its ``u_initial`` (the bumpless start).  Nothing is mocked.
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from rcsmflc import lti
+from rcsmflc import lti, runner
 from rcsmflc import scenario as scenarios
 from rcsmflc.plant import PlantFault
 from rcsmflc.welding import DEN, NUM, WeldingPlant
@@ -96,6 +97,31 @@ def test_the_plant_starts_at_rest_at_y0_held_by_u_initial():
         p = plant(num, [1.0, -0.96], y0=2.0)
         assert p.u_initial == pytest.approx(0.4)
         np.testing.assert_allclose(outputs(p, np.full(500, p.u_initial)), 2.0, atol=1e-12)
+
+
+#: welding-ramp-down's preheat holds the plant's own rest, 80 K/s: the most |e| each law may
+#: reach there (rcsmflc: 10 % of the rest; pid: at the set-point its output is the bias) and
+#: the |e| it does reach when started from u = 0 instead of the rest input
+BUMPLESS = {"rcsmflc": (8.0, {"u0": 0.0}), "pid": (1e-6, {"pid.u_bias": 0.0})}
+
+
+@pytest.mark.parametrize("name", sorted(BUMPLESS))
+def test_a_controller_takes_over_the_welding_plant_at_rest_at_80_without_a_bump(name):
+    """welding-ramp-down starts the welding plant at rest at y0 = 80 K/s and sets no initial
+    output: the run's first input is the plant's u_initial (80 / 29.73 = 2.691 kW) and over
+    the 10 s preheat max |e| stays below 8 K/s for rcsmflc, 1e-6 K/s for pid.  Started from
+    u = 0 (u0, u_bias = 0) the same laws exceed those bounds (76 and 8.7 K/s measured)."""
+    bound, from_zero = BUMPLESS[name]
+    scn = scenarios.load("welding-ramp-down", controller=name)
+    u_initial = runner.discrete_plant(scn).u_initial
+    assert u_initial == pytest.approx(80.0 / WeldingPlant(0.01, 0.0, 10.0).dc_gain)
+    result = runner.run(scn)
+    assert result.trace.u[0] == pytest.approx(u_initial, rel=1e-9)
+    preheat = result.summary["phases"][0]
+    assert preheat["name"] == "preheat" and preheat["max_abs_error"] < bound
+    sets = [f"controller.{k}={v}" for k, v in from_zero.items()]
+    bumped = runner.run(scenarios.load("welding-ramp-down", sets, controller=name))
+    assert bumped.summary["phases"][0]["max_abs_error"] > bound
 
 
 def test_dc_gain_and_u_initial_of_an_integrator_and_of_a_zero_dc_gain_plant():

@@ -287,6 +287,17 @@ def test_every_builtin_scenario_loads_with_every_controller():
             assert scn.controller_name == ctl
 
 
+@pytest.mark.parametrize("name", sorted(scenarios.builtin()))
+def test_every_builtin_scenarios_controller_table_holds_only_name(name):
+    """Issue 12, part 2: one RC-SMFLC setting for every plant.  The top-level
+    ``[controller]`` table of every shipped scenario (with what it inherits from its
+    ``base``) holds only ``name``; the baselines' ``[controller.NAME]`` sub-tables may hold
+    their gains and model estimates."""
+    section = scenarios.load(name).controller
+    flat = sorted(k for k, v in section.items() if not isinstance(v, dict))
+    assert flat == ["name"], f"{name}: [controller] sets {flat}, not only name"
+
+
 def test_the_largest_allowed_values_load():
     """The bounds are inclusive: the upper limits themselves are accepted."""
     scenarios.load("welding-step", [f"welding.u_max={scenarios.MAX_ABS_POWER_KW}",
