@@ -47,12 +47,6 @@ class Hybrid:
                  derivative_filter_s: float = 0.05, speed_filter_s: float = 0.0) -> None:
         self.adaptive = adaptive
         self._adaptive_update = adaptive.update  # bound once: called every physics step
-        # Multi-rate: a law that acts once per event period (the robust RC-SMFLC, see its
-        # ``update_window``) is given the period's error sums from here, so between events
-        # the physics step makes one Python call less (measured: about 3 % of the step).
-        self._event_n = int(getattr(adaptive, "samples_per_event", 0))
-        self._sum_e = self._sum_e2 = 0.0
-        self._left = self._event_n
         self.m_eff_kg = mass_kg + reflected_inertia_kg
         self.kp = kp
         self.kd = kd
@@ -87,20 +81,8 @@ class Hybrid:
             f_pd = self._m_kp * (v_d - v_f)
         # The feedforward (+ I_R' v^2, zero for constant wheel inertia) carries dv_d/dt, so
         # the adaptive term sees a fixed set-point.
-        if self._event_n:
-            e = v - v_d
-            self._sum_e += e
-            self._sum_e2 += e * e
-            self._left -= 1
-            if self._left:
-                f_rc = self.f_rc_n  # held between events
-            else:
-                f_rc = self.adaptive.update_window(self._sum_e, self._sum_e2, self._event_n,
-                                                   self.saturation)
-                self._sum_e = self._sum_e2 = 0.0
-                self._left = self._event_n
-        else:
-            f_rc = self._adaptive_update(v, v_d, 0.0, self.saturation)
+        # The adaptive law sees the raw speed (it averages over its own events).
+        f_rc = self._adaptive_update(v, v_d, 0.0, self.saturation)
         self.f_pd_n = f_pd
         self.f_rc_n = f_rc
         f = self.m_eff_kg * a_d + f_pd + f_rc

@@ -14,38 +14,44 @@ Both variants share the paper's structure:
 * eq. (46): no model (``b_hat = 1, f_hat = 0, G = 1``), start from ``u0``.
 
 ``rcsmflc-faithful`` applies this at every sample, exactly as stated.  SPEC §1.2 lists how
-that fails on real dynamics; ``rcsmflc`` (the default) keeps the same rules and adds, each
-as a named parameter of :class:`RCParams`:
+that fails on real dynamics; ``rcsmflc`` (the default) keeps the rule base, eq. (45), the
+narrowing of eq. (44) and eq. (46)'s ``b_hat = 1 > 0``, and judges them on the *predicted*
+error instead of the present one.  Each remedy is a named parameter of :class:`RCParams`:
 
 ``event_period_s``
-    time-scale separation: the law acts once per event period on the *mean* error of the
-    period, so a lagging plant has time to answer a change of u and noise averages out;
-``edot_filter_s``
-    an optional first-order filter on the event-to-event error rate;
+    time-scale separation: the law acts once per event period on the period's *mean* error,
+    so noise averages out and the plant has time to answer;
+``lead_s``
+    the sliding variable is the diagonal ``sigma = e + H edot`` (H = ``lead_s`` plus half a
+    period, the mean's age): for a first-order lag of time constant H it is the error the
+    present u will settle to, so a crossing of ``sigma = 0`` brackets u* at once instead of a
+    lag later (the paper's ``e = 0`` crossings come after the overshoot);
 ``noise_sigmas``
-    a change of the mean error counts as a sign of ``edot`` only when it exceeds this many
-    standard errors of the mean (measured within the period), so noise cannot flip modes;
-``refractory_events``
-    after a reversal no further reversal for this many events (a lagging plant keeps
-    diverging for a while after a correct reversal);
-``expand_after_events`` / ``expand_factor``
-    re-expansion: when the error keeps its sign and does not shrink by ``progress_ratio``
-    for this many events, the window decides: if the error grew measurably over it the
-    direction is wrong (R3/R4 judged over the window, where noise no longer hides it), else
-    the bracket no longer holds u* (the plant changed): delta grows by ``expand_factor``
-    and the universe is re-centred ahead of u;
+    sigma counts only beyond this many standard errors (noise estimated from successive
+    differences, so a smooth trend is not mistaken for noise); below, no move;
+``expand_factor``
+    exponential search: when sigma keeps its sign and does not shrink, delta grows by this
+    factor per event (re-expansion: the bracket no longer holds u*, the plant changed);
+``landing``
+    when sigma shrinks, the step is this fraction of the secant step that would land sigma
+    on 0 (its progress per unit of u, measured over the last event), within a factor
+    ``expand_factor`` of the last step: the search decelerates into u* instead of
+    overshooting it, which keeps the control's total variation low;
 ``bracket_margin``
-    the narrowed bracket is widened by this fraction of its width on each side, because
-    with plant lag the values at a crossing straddle u* only approximately;
-``track_setpoint``
-    on a moving set-point (``yd_rate != 0``) u moves the way the set-point moves and the
-    law adapts its rate: behind the set-point delta grows, ahead of it delta shrinks;
-    reversing on ``e * edot > 0`` there would be wrong (SPEC §1.2);
-``track_lead_events``
-    the tracking rule judges the error this many events ahead (``e + T edot``), because
-    acting on the present error makes the rate overshoot by the plant lag;
+    at a crossing of sigma = 0 the universe becomes the bracket between the last values of u
+    either side (eq. 44), widened by this fraction of its width on each side;
+``lag_refractory``
+    after a crossing the law does not widen its search until the plant has answered, for as
+    many events as the plant's lag measured from the last crossings (events until sigma
+    turned back); not on a moving set-point, where the growing error is the set-point's;
+``interpolate``
+    each event's change of u is spread over the period's samples (u changes at every
+    sample, as the design asks, instead of in steps the inner loop reacts to);
 ``anti_windup``
-    while the actuator is saturated in the current direction, u is held, not pushed on.
+    while the actuator is saturated in the current direction, u is held, not pushed on;
+``min_delta_frac``
+    the floor of delta as a fraction of the actuator range: the settled law dithers by this
+    much (its control total variation), the search starts from it.
 """
 
 from __future__ import annotations
@@ -105,12 +111,11 @@ class RCParams:
     universe_lo, universe_hi : float or None
         Initial universe; ``None`` = the actuator limits (faithful law) or a window of
         ``initial_width_frac`` of the actuator range around the initial output (robust law).
-    event_period_s, edot_filter_s, noise_sigmas, refractory_events, expand_after_events,
-    expand_factor, progress_ratio, bracket_margin, anti_windup, track_setpoint,
-    track_lead_events, initial_width_frac,
-    min_delta_frac :
-        The robust law's remedies (see the module docstring).  ``min_delta_frac`` is the
-        floor of delta as a fraction of the actuator range, so the law never freezes.
+    event_period_s, lead_s, noise_sigmas, expand_factor, landing, bracket_margin,
+    lag_refractory, interpolate, anti_windup, min_delta_frac :
+        The robust law's remedies (see the module docstring).
+    initial_width_frac : float
+        The robust law's first universe, as a fraction of the actuator range.
     """
 
     n_subsets: int = 7
@@ -120,23 +125,17 @@ class RCParams:
     initial_mode: Literal[1, -1] = 1
     universe_lo: float | None = None
     universe_hi: float | None = None
-    event_period_s: float = 0.25
-    edot_filter_s: float = 0.0
+    event_period_s: float = 0.04
+    lead_s: float = 0.1
     noise_sigmas: float = 3.0
-    refractory_events: int = 2
-    expand_after_events: int = 3
     expand_factor: float = 2.0
-    progress_ratio: float = 0.9
+    landing: float = 0.1
     bracket_margin: float = 0.5
-    anti_windup: bool = True
-    track_setpoint: bool = True
-    track_lead_events: float = 3.0
-    lead_events: float = 3.0
-    overshoot_ratio: float = 0.1
-    initial_error_frac: float = 0.1
+    lag_refractory: bool = True
     interpolate: bool = True
+    anti_windup: bool = True
     initial_width_frac: float = 0.1
-    min_delta_frac: float = 1e-4
+    min_delta_frac: float = 1e-6
 
     def validate(self) -> None:
         require(2 <= self.n_subsets <= MAX_SUBSETS, "n_subsets",
@@ -148,19 +147,16 @@ class RCParams:
         # an hour: the shipped 0.25 s x 14400; 1e308 overflowed counting samples per period
         require(0 < self.event_period_s <= MAX_EVENT_PERIOD_S, "event_period_s",
                 f"must be in (0, {MAX_EVENT_PERIOD_S:g}] s, got {show(self.event_period_s)}")
-        require(self.edot_filter_s >= 0, "edot_filter_s", "must be >= 0")
+        # a lead of an hour is no lag of a plant this runs (and keeps sigma finite)
+        require(0 <= self.lead_s <= MAX_EVENT_PERIOD_S, "lead_s",
+                f"must be in [0, {MAX_EVENT_PERIOD_S:g}] s, got {show(self.lead_s)}")
         require(self.noise_sigmas >= 0, "noise_sigmas", "must be >= 0")
-        require(self.refractory_events >= 0, "refractory_events", "must be >= 0")
-        require(self.expand_after_events >= 1, "expand_after_events", "must be >= 1")
-        require(self.expand_factor >= 1, "expand_factor", "must be >= 1")
-        require(0 < self.progress_ratio <= 1, "progress_ratio", "must be in (0, 1]")
+        require(1 <= self.expand_factor <= 100, "expand_factor",
+                f"must be in [1, 100], got {show(self.expand_factor)}")
+        require(0 <= self.landing <= 1, "landing", f"must be in [0, 1], got {show(self.landing)}")
         # 0.5 shipped; 1e308 made the narrowed universe inf - inf = NaN wide
         require(0 <= self.bracket_margin <= MAX_BRACKET_MARGIN, "bracket_margin",
                 f"must be in [0, {MAX_BRACKET_MARGIN:g}], got {show(self.bracket_margin)}")
-        require(self.track_lead_events >= 0, "track_lead_events", "must be >= 0")
-        require(0 < self.lead_events <= 1000, "lead_events", "must be in (0, 1000]")
-        require(0 < self.overshoot_ratio <= 10, "overshoot_ratio", "must be in (0, 10]")
-        require(0 < self.initial_error_frac <= 1, "initial_error_frac", "must be in (0, 1]")
         require(0 < self.initial_width_frac <= 1, "initial_width_frac", "must be in (0, 1]")
         require(0 < self.min_delta_frac < 1, "min_delta_frac", "must be in (0, 1)")
 
@@ -244,14 +240,32 @@ class FaithfulRCSMFLC(_RCBase):
         return self._shift(self.mode)
 
 
+#: the measured lag forgets a long measurement by this factor per later crossing
+LAG_DECAY = 0.9
+
+
 @register
 class RCSMFLC(_RCBase):
-    """The robust RC-SMFLC (default): the paper's rules on an event time scale.
+    """The robust RC-SMFLC (default): the paper's rule base on the predicted error.
 
-    See the module docstring for each remedy.  Between events u is held.  An event uses the
-    mean error over its period; the change of that mean between events is the (filtered)
-    ``edot``.  Crossings, narrowing and R1-R4 are the paper's; re-expansion, refractory
-    reversals, the noise test and anti-windup are the additions.
+    Per sample the error is summed and u moves along the ramp toward the last event's value
+    (``interpolate``).  Per event (``event_period_s``), from the period's mean error ``ebar``:
+
+    1. ``sigma = ebar + k (ebar - ebar_prev)``, ``k = (lead_s + T/2) / T``: the diagonal
+       sliding variable, the error the present u settles to on a first-order lag; it counts
+       only beyond ``noise_sigmas`` standard errors, else the event holds u;
+    2. the direction is the one that drives sigma to 0 (eq. 46: ``b_hat = 1 > 0``, u up when
+       y is predicted below y_d);
+    3. a change of sign of sigma is a crossing: the universe narrows to the bracket of the
+       last u either side (eq. 44, widened by ``bracket_margin``), delta = width / n;
+    4. otherwise the step adapts: sigma shrinking gives ``landing`` times the secant step that
+       would land it on 0; sigma not shrinking widens the search by ``expand_factor``, unless
+       the plant has not yet answered the last crossing (``lag_refractory``);
+    5. the rule base (eq. 45) moves u by one subset of the universe placed ahead of u.
+
+    ``events`` counts the events, ``crossings`` the crossings of sigma = 0, ``expansions``
+    the search's widenings; ``lag_events`` is the lag measured (events), ``sigma`` the last
+    sliding variable.
     """
 
     name = "rcsmflc"
@@ -264,142 +278,109 @@ class RCSMFLC(_RCBase):
         self._set_universe(*self._initial_universe(p.initial_width_frac * span))
         self._min_width = p.n_subsets * p.min_delta_frac * span
         self._m = max(1, round(p.event_period_s / self.dt_s))
-        #: samples per event period (the law acts once per period, on its mean error)
-        self.samples_per_event = self._m
-        self._alpha = 1.0 if p.edot_filter_s == 0 else 1.0 - math.exp(
-            -self._m * self.dt_s / p.edot_filter_s)
-        self._sum = self._sq = self._rsum = 0.0
-        self._left = self._m  # samples until the next event
+        period_s = self._m * self.dt_s
+        # the mean of a period is half a period old
+        self._k = (p.lead_s + 0.5 * period_s) / period_s
+        self._sum = self._sq = 0.0
+        self._moving = False
+        self._e_last = math.nan
+        self._left = self._m
+        self._du = 0.0
         self._ebar_prev = math.nan
         self._sem_prev = 0.0
-        self._rate = 0.0
-        self._refractory = 0
-        self._stall = 0
-        self._stall_ref = 0.0
-        self.expansions = 0
+        self._side = 0
+        self._sigma_prev = math.nan
+        self._moved = 0.0
+        self._since = 0
+        self._lag_open = False
         self._u_side = {1: self.u, -1: self.u}
+        self.sigma = math.nan
+        self.lag_events = 1.0
+        self.expansions = 0
 
     def update(self, y: float, y_d: float, yd_rate: float = 0.0, saturation: int = 0) -> float:
-        """Per sample: add the error to the event period's sums; act at the period's end.
-
-        The base class's update, with the samples between events kept to a few additions.
-        """
+        """Per sample: add the error to the period's sums, move u along its ramp; at the
+        period's end, one event.  The base class's update, kept to a few operations between
+        events because the rover calls it at every physics step."""
         e = y - y_d
         if (e - e) + (yd_rate - yd_rate) != 0.0:  # NaN if any input is NaN or inf
             return self._hold()
         self._sum += e
-        self._sq += e * e
+        d = e - self._e_last
+        self._e_last = e
+        if d == d:
+            self._sq += d * d
         if yd_rate:
-            self._rsum += yd_rate
+            self._moving = True
         self._left -= 1
         if self._left:
+            return self._limit(self.u + self._du) if self._du else self.u
+        m = self._m
+        ebar = self._sum / m
+        # noise from successive differences: a smooth trend within the period is not noise
+        sem = math.sqrt(0.5 * self._sq) / m
+        moving = self._moving
+        self._sum = self._sq = 0.0
+        self._moving = False
+        self._left = m
+        self._limit(self.u + self._du)  # the ramp's end: exactly the last event's value
+        target = self._event(ebar, sem, moving, saturation)
+        self._du = (target - self.u) / m if self.p.interpolate and m > 1 else 0.0
+        return self._limit(self.u + self._du if self._du else target)
+
+    def _event(self, ebar: float, sem: float, moving: bool, saturation: int) -> float:
+        """One event (steps 1-5 of the class docstring); returns the new target of u."""
+        p = self.p
+        n = p.n_subsets
+        prev, self._ebar_prev = self._ebar_prev, ebar
+        sem_prev, self._sem_prev = self._sem_prev, sem
+        if prev != prev:  # first event: no rate yet
+            sigma, sem_s = ebar, sem
+        else:
+            k = self._k
+            sigma = ebar + k * (ebar - prev)
+            sem_s = math.hypot((1.0 + k) * sem, k * sem_prev)
+        self.sigma = sigma
+        thr = p.noise_sigmas * sem_s
+        side = 1 if sigma > thr else (-1 if sigma < -thr else 0)
+        if not side:  # no measurable prediction: no information, no move
+            self.events += 1
+            self._moved = 0.0
             return self.u
-        sums = self._sum, self._sq, self._m, saturation, self._rsum
-        self._sum = self._sq = self._rsum = 0.0
-        self._left = self._m
-        return self.update_window(*sums)
-
-    def update_window(self, sum_e: float, sum_e2: float, n: int, saturation: int = 0,
-                      sum_rate: float = 0.0) -> float:
-        """One event from the sums over its period of ``n`` samples: of the error, of its
-        square and of the set-point rate.  Returns the new output (held until the next).
-
-        For a caller that runs this law on its event time scale itself
-        (:class:`rcsmflc.hybrid.Hybrid`, whose PD acts every physics step); ``n`` is
-        ``samples_per_event``.  :meth:`update` ends every period with this call.
-        """
-        ebar = sum_e / n
-        sem = math.sqrt(max(sum_e2 / n - ebar * ebar, 0.0) / n)
-        return self._limit(self._event(ebar, sem, sum_rate / n, saturation))
-
-    def _event(self, ebar: float, sem: float, rate_d: float, saturation: int) -> float:
-        """One event: R1-R4 on the period's mean error ``ebar`` (standard error ``sem``),
-        narrowing, re-expansion, set-point tracking."""
-        p = self.p
-        ebar_prev = self._ebar_prev
-        self._ebar_prev = ebar
-        side = 1 if ebar > 0 else (-1 if ebar < 0 else 0)
-        if ebar_prev != ebar_prev:  # first event
-            self._sem_prev = sem
-            if side:
-                self._u_side[side] = self.u
-            return self._step(saturation)
-
-        crossed = ebar * ebar_prev < 0
-        tracking = p.track_setpoint and rate_d != 0.0
-        if crossed and tracking:
-            # On a moving set-point u* moves too: bisecting toward a past u* would stall u.
-            self.crossings += 1
-        elif crossed:
-            # A bracket never narrower than the step that produced the crossing: with u pinned
-            # at a universe edge both values coincide and the paper's bisection degenerates.
-            self._narrow(self._u_side[-side], self.u, p.bracket_margin,
-                         max(self._min_width, self.delta))
-            self._stall = 0
-        if side:
-            self._u_side[side] = self.u
-
-        # Filtered event-to-event change of the mean error, and its noise threshold.
-        self._rate += self._alpha * ((ebar - ebar_prev) - self._rate)
-        thr_e = p.noise_sigmas * sem
-        thr_rate = p.noise_sigmas * math.hypot(sem, self._sem_prev)
-        self._sem_prev = sem
-        rate = self._rate
-        s_sign = 0
-        if abs(ebar) > thr_e and abs(rate) > thr_rate:
-            s_sign = 1 if ebar * rate > 0 else -1
-
-        if tracking:
-            self._track(1 if rate_d > 0 else -1, ebar, ebar_prev, thr_e)
-            return self._step(saturation)
-
-        if self._refractory > 0:
-            self._refractory -= 1
-        elif s_sign > 0:
-            self.mode = next_mode(self.mode, s_sign)
-            self._refractory = p.refractory_events
-
-        if not crossed:
-            progressing = abs(ebar) <= p.progress_ratio * abs(ebar_prev)
-            if abs(ebar) > thr_e and not progressing:
-                if self._stall == 0:
-                    self._stall_ref = abs(ebar_prev)
-                self._stall += 1
+        self._since += 1
+        if self._side and side != self._side:
+            self._narrow(self._u_side[-side], self.u, p.bracket_margin, self._min_width)
+            self._since = 0
+            self._lag_open = True
+        elif self._side:
+            progress = abs(self._sigma_prev) - abs(sigma)
+            if progress > 0 and self._lag_open:
+                # the plant's lag, measured: events from a crossing until sigma turned back
+                self._lag_open = False
+                self.lag_events = max(self.lag_events * LAG_DECAY, float(self._since))
+            if progress <= 0 and p.lag_refractory and not moving \
+                    and self._since <= self.lag_events:
+                d = self.delta  # the plant has not answered the crossing yet: wait
+            elif progress > 0 and self._moved > 0:
+                # secant on sigma(u): a fraction of the step that would land sigma on 0
+                d = p.landing * abs(sigma) * self._moved / progress
+                d = min(max(d, self.delta / p.expand_factor), self.delta * p.expand_factor)
             else:
-                self._stall = 0
-            if self._stall >= p.expand_after_events:
-                # Over the whole stall the error's growth is measurable even where one
-                # event's change drowns in noise: grown = wrong way (R3/R4), else too slow.
-                if abs(ebar) - self._stall_ref > thr_rate and self._refractory == 0:
-                    self.mode = -self.mode
-                    self._refractory = p.refractory_events
-                    self._stall = 0
-                else:
-                    self._expand()
-        return self._step(saturation)
-
-    def _track(self, d: int, ebar: float, ebar_prev: float, thr_e: float) -> None:
-        """Moving set-point: the direction is the set-point's (eq. 46 takes b_hat = 1 > 0),
-        and the law adapts the *rate* of u instead of reversing.
-
-        Reversing on ``e * edot > 0`` is wrong here (SPEC §1.2): a growing lag means u moves
-        too slowly, a growing lead that it moves too fast.  Behind the set-point (judged one
-        plant lag ahead) delta grows by ``expand_factor`` (faster), ahead of it delta shrinks
-        by the same factor (slower); no bisection, since u* moves with the set-point.
-        """
-        p = self.p
-        self.mode = d
-        self._refractory = 0
-        self._stall = 0
-        # The error one plant lag ahead (sliding variable e + T edot): acting on the present
-        # error alone makes the rate overshoot by the lag and limit-cycle.
-        pred = ebar + p.track_lead_events * (ebar - ebar_prev)
-        if abs(pred) <= thr_e:
-            self._place(self.delta)
-        elif (pred > 0) == (d > 0):  # ahead of the set-point: slower
-            self._place(max(self.delta / p.expand_factor, self._min_width / p.n_subsets))
-        else:  # behind: faster
-            self._expand()
+                d = self.delta * p.expand_factor  # no progress: widen the search
+                self.expansions += 1
+            self.mode = -side
+            self._place(min(max(d, self._min_width / n), (self.u_max - self.u_min) / n))
+        self._sigma_prev = sigma
+        self._side = side
+        self._u_side[side] = self.u
+        self.mode = -side
+        if p.anti_windup and saturation == self.mode:
+            self.events += 1  # pushing further into a saturated actuator only winds up
+            self._moved = 0.0
+            return self.u
+        target = self._shift(self.mode)
+        self._moved = abs(target - self.u)
+        return target
 
     def _place(self, delta: float) -> None:
         """Universe of n subsets of width ``delta`` placed ahead of u in the current mode."""
@@ -411,151 +392,3 @@ class RCSMFLC(_RCBase):
             hi = self.u + delta
             lo = hi - n * delta
         self._set_universe(*self._fit(lo, hi))
-
-    def _expand(self) -> None:
-        """Re-expansion: the bracket no longer holds u*, so grow delta ahead of u."""
-        n = self.p.n_subsets
-        self._place(min(self.delta * self.p.expand_factor, (self.u_max - self.u_min) / n))
-        self._stall = 0
-        self.expansions += 1
-
-    def _step(self, saturation: int) -> float:
-        if self.p.anti_windup and saturation == self.mode:
-            self.events += 1
-            return self.u  # pushing further into a saturated actuator only winds up
-        return self._shift(self.mode)
-
-
-@dataclass
-class ScaledRCParams(RCParams):
-    """:class:`RCParams` with the error-scaled law's own defaults (shorter events, a faster
-    search): measured best on the rover's graded phases (``docs/results.md``)."""
-
-    event_period_s: float = 0.2
-    expand_after_events: int = 2
-
-
-@register
-class ScaledRCSMFLC(RCSMFLC):
-    """RC-SMFLC with an error-scaled step (``rcsmflc-scaled``): an experimental variant.
-
-    The rule base, the direction toward ``e = 0`` (eq. 46's ``b_hat = 1 > 0``) and the
-    bracket of the paper's narrowing (eq. 44) are kept; what differs from ``rcsmflc`` is the
-    size of a step.  Each event's step is ``delta = kappa |ebar|`` (the universe of ``n``
-    subsets placed ahead of u with that width per subset), so the fuzzy gain shrinks as the
-    output nears the set-point continuously, not only at crossings (the paper's "K_fuzz
-    shrinks as the output approaches the set-point").  ``kappa`` is found by an exponential
-    search and kept from one disturbance to the next:
-
-    ``lead_events``
-        the error should reach 0 within this many events (the diagonal ``e + T edot``); when
-        it keeps its sign and would not, for ``expand_after_events`` events, ``kappa`` grows
-        by ``expand_factor``;
-    ``overshoot_ratio``
-        an overshoot past ``e = 0`` larger than this fraction of the error before the
-        crossing, within ``lead_events`` of it, divides ``kappa`` by ``expand_factor``
-        (a settled loop's dither does not count: only steps set by ``kappa``);
-    ``initial_error_frac``
-        the first ``kappa`` makes the initial universe's step for an error of this fraction
-        of the set-point;
-    ``interpolate``
-        each event's change of u is spread over the samples of the next period, so u
-        changes at every sample instead of in steps.
-
-    Not the default: with one setting it closes most of the rover's gap to the tuned PI but
-    not the welding ramps (``docs/results.md`` has the figures).
-    """
-
-    name = "rcsmflc-scaled"
-    Params = ScaledRCParams
-
-    def reset(self) -> None:
-        super().reset()
-        # u changes at every sample: the hybrid must call update() per step, not per event
-        self.samples_per_event = 0
-        self._du = 0.0  # per-sample change of u toward the event's value (interpolate)
-        self._y_d = 0.0
-        self._kappa = math.nan  # step per unit of |ebar|, set at the first measurable error
-        self._bracket = math.inf  # width of the last narrowed universe, until a new search
-        self._peak = self._peak_before = 0.0  # largest |ebar| since / before the last crossing
-        self._since_cross = 0
-        self._k_limited = False  # the last step was set by kappa (not the floor or bracket)
-        self._cut = True  # kappa already cut for the current crossing
-
-    def update(self, y: float, y_d: float, yd_rate: float = 0.0, saturation: int = 0) -> float:
-        """Per sample: add the error to the period's sums, move u along its ramp; at the
-        period's end, one event."""
-        e = y - y_d
-        if (e - e) + (yd_rate - yd_rate) != 0.0:  # NaN if any input is NaN or inf
-            return self._hold()
-        self._y_d = y_d
-        self._sum += e
-        self._sq += e * e
-        if yd_rate:
-            self._rsum += yd_rate
-        self._left -= 1
-        if self._left:
-            return self._limit(self.u + self._du) if self._du else self.u
-        m = self._m
-        ebar = self._sum / m
-        sem = math.sqrt(max(self._sq / m - ebar * ebar, 0.0) / m)
-        moving = self._rsum != 0.0
-        self._sum = self._sq = self._rsum = 0.0
-        self._left = m
-        self._limit(self.u + self._du)  # the ramp's end: exactly the last event's value
-        target = self._event_scaled(ebar, sem, moving, saturation)
-        self._du = (target - self.u) / m if self.p.interpolate and m > 1 else 0.0
-        return self._limit(self.u + self._du if self._du else target)
-
-    def _event_scaled(self, ebar: float, sem: float, moving: bool, saturation: int) -> float:
-        """One event: the direction toward e = 0, the step kappa |ebar|, kappa's search.
-        On a moving set-point (``moving``) a crossing does not bound the step: u* moves."""
-        p = self.p
-        n = p.n_subsets
-        ebar_prev = self._ebar_prev
-        self._ebar_prev = ebar
-        ae = abs(ebar)
-        side = 1 if ebar > 0 else (-1 if ebar < 0 else 0)
-        thr_e = p.noise_sigmas * sem
-        thr_rate = p.noise_sigmas * math.hypot(sem, self._sem_prev)
-        self._sem_prev = sem
-        if ae <= thr_e or not side:
-            self.events += 1
-            return self.u  # no measurable error: no information, no move
-        if self._kappa != self._kappa:
-            self._kappa = self.delta / max(ae, p.initial_error_frac * abs(self._y_d))
-        if ebar_prev == ebar_prev and ebar * ebar_prev < 0:  # a crossing of e = 0
-            self.crossings += 1
-            self._peak_before, self._peak = self._peak, 0.0
-            self._since_cross = 0
-            self._cut = False
-            if not (moving and p.track_setpoint):
-                # eq. (44): the bracket between the last values either side bounds the step
-                lo, hi = sorted((self._u_side[-side], self.u))
-                self._bracket = max((hi - lo) * (1 + 2 * p.bracket_margin), self._min_width)
-            self._stall = 0
-        self._peak = max(self._peak, ae)
-        self._since_cross += 1
-        if (not self._cut and self._k_limited and self._since_cross <= p.lead_events
-                and self._peak > p.overshoot_ratio * self._peak_before):
-            self._kappa /= p.expand_factor  # an overshoot kappa made: too high
-            self._cut = True
-        elif ebar_prev == ebar_prev and self._since_cross > p.lead_events:
-            # the error keeps its sign and would not reach 0 within lead_events: too slow
-            if (abs(ebar_prev) - ae + thr_rate) * p.lead_events < ae:
-                self._stall += 1
-                if self._stall >= p.expand_after_events:
-                    self._kappa = max(self._kappa, self._min_width / n / ae) * p.expand_factor
-                    self._bracket = math.inf
-                    self.expansions += 1
-                    self._stall = 0
-            else:
-                self._stall = 0
-        self._u_side[side] = self.u
-        self.mode = -side  # eq. (46): b_hat = 1 > 0, so u rises when y is below y_d
-        span = self.u_max - self.u_min
-        self._kappa = min(self._kappa, span / n / ae)
-        d = min(self._kappa * ae, self._bracket / n, span / n)
-        self._k_limited = d == self._kappa * ae and d > self._min_width / n
-        self._place(max(d, self._min_width / n))
-        return self._step(saturation)

@@ -38,7 +38,7 @@ from .rc_smflc import RCParams
 
 ROOT = Path(__file__).resolve().parent.parent
 SCENARIO_DIR = ROOT / "scenarios"
-RC_FAMILY = ("rcsmflc", "rcsmflc-faithful", "rcsmflc-scaled")
+RC_FAMILY = ("rcsmflc", "rcsmflc-faithful")
 
 # -- bounds: what a user of a welding cell or a ground rover can mean --------------------------
 #: simulated steps per run (welding samples x ILC trials; rover physics steps up to the run's

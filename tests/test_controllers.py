@@ -150,7 +150,7 @@ def test_every_controller_exposes_the_inspection_attributes(controller_name):
 
 
 #: the laws with an initial output of their own, and the parameter that sets it
-START_KEY = {"rcsmflc": "u0", "rcsmflc-faithful": "u0", "rcsmflc-scaled": "u0",
+START_KEY = {"rcsmflc": "u0", "rcsmflc-faithful": "u0",
              "pid": "u_bias", "none": "u0", "ilc": "u0"}
 
 

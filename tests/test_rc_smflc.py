@@ -159,7 +159,7 @@ def test_faithful_counts_one_event_per_sample():
     assert ctl.events == 5
 
 
-# -- the robust law's remedies ------------------------------------------------------------------
+# -- the robust law's remedies (unit level; on real physics in tests/test_rc_robust.py) --------
 def robust(**params):
     return controllers.make("rcsmflc", params, 0.01, U_MIN, U_MAX)
 
@@ -175,49 +175,61 @@ def test_robust_holds_u_while_the_actuator_saturates_that_way(anti_windup, moves
     assert (ctl.u > u_before) is moves
 
 
-def test_robust_reexpands_when_the_error_keeps_its_sign():
-    """Re-expansion: an error that keeps its sign without shrinking grows delta (the bracket no
-    longer holds u*), so u reaches a far-away u* in few events."""
-    ctl = robust(u0=5.0, event_period_s=0.01)
-    d0 = ctl.delta
-    for _ in range(30):
-        ctl.update(0.0, 100.0, 0.0, 0)  # constant error: never progressing
-    assert ctl.expansions > 0 and ctl.delta > d0
+def test_robust_widens_its_search_while_the_prediction_does_not_shrink():
+    """Exponential search: a predicted error that keeps its sign without shrinking doubles
+    delta at every event after the first (0.01 -> 0.64 in 7 events), so u travels 17x as far
+    as with expand_factor = 1 (1.275 against 0.075)."""
+    kw = dict(u0=0.0, event_period_s=0.01, universe_lo=0.0, universe_hi=0.07)
+    ctl, flat = robust(**kw), robust(expand_factor=1.0, **kw)
+    for _ in range(7):
+        ctl.update(0.0, 100.0, 0.0, 0)  # a constant error: sigma never shrinks
+        flat.update(0.0, 100.0, 0.0, 0)
+    assert ctl.expansions == 6
+    assert ctl.delta == pytest.approx(0.01 * 2 ** 6, rel=1e-9)
+    assert ctl.u > 15 * flat.u
 
 
-def test_robust_ignores_noise_for_reversals():
-    """Noise test: zero-mean noise around a constant lagging error never reverses the mode
-    when the change of the mean error stays below noise_sigmas standard errors."""
-    import numpy as np
-
-    rng = np.random.default_rng(0)
-    ctl = robust(u0=5.0, event_period_s=0.5, expand_after_events=10_000)
-    modes = set()
-    for _ in range(2000):
-        ctl.update(90.0 + rng.normal(0.0, 1e-6), 100.0, 0.0, 0)
-        modes.add(ctl.mode)
-    assert modes == {1}
+def _first_order(ctl, tau_s, gain, y_d, steps, dt=0.01):
+    """Drive ``ctl`` on y' = (gain u - y) / tau; returns the errors and the crossings seen."""
+    y = 0.0
+    errs, cross = [], []
+    for _ in range(steps):
+        u = ctl.update(y, y_d, 0.0, 0)
+        y += dt / tau_s * (gain * u - y)
+        errs.append(y - y_d)
+        cross.append(ctl.crossings)
+    return errs, cross
 
 
-def test_robust_update_window_is_the_per_sample_law_on_the_period_sums():
-    """Multi-rate use (the hybrid): feeding the robust law the sums of each event period
-    through ``update_window`` gives the same outputs, modes and universes as feeding it every
-    sample through ``update`` (so the hybrid's shortcut changes no figure)."""
-    import numpy as np
+def test_robust_brackets_u_star_before_the_error_crosses_zero():
+    """The lead of sigma = e + H edot: on a first-order lag of time constant H the law's
+    first crossing (narrowing) comes while e is still below the set-point, where the paper's
+    e = 0 crossing (lead_s = 0) comes only after e has overshot."""
+    for lead_s, before in ((0.3, True), (0.0, False)):
+        ctl = robust(u0=0.0, event_period_s=0.05, lead_s=lead_s)
+        errs, cross = _first_order(ctl, 0.3, 8.0, 60.0, 1500)
+        k = cross.index(1)
+        first_e_crossing = next(i for i, e in enumerate(errs) if e > 0)
+        assert (k < first_e_crossing) is before, (lead_s, k, first_e_crossing)
 
-    rng = np.random.default_rng(1)
-    a, b = robust(u0=5.0, event_period_s=0.1), robust(u0=5.0, event_period_s=0.1)
-    n = a.samples_per_event
-    assert n == 10
-    y = 40.0  # a first-order "plant" y -> 8 u per event, set-point 60 (u* = 7.5), noisy
-    for _ in range(60):
-        ys = [y + rng.normal(0.0, 0.5) for _ in range(n)]
-        for yk in ys:
-            ua = a.update(yk, 60.0, 0.0, 0)
-        errs = [yk - 60.0 for yk in ys]
-        ub = b.update_window(sum(errs), sum(e * e for e in errs), n, 0)
-        assert ua == ub
-        assert (a.mode, a.delta, a.universe_lo, a.universe_hi, a.events, a.crossings) == (
-            b.mode, b.delta, b.universe_lo, b.universe_hi, b.events, b.crossings)
-        y += 0.5 * (8.0 * ua - y)
-    assert a.events == 60 and a.crossings > 0
+
+def test_robust_converges_on_a_first_order_lag_without_overshooting_much():
+    """On y' = (8 u - y) / 0.3 s from rest to y_d = 60 (u* = 7.5) the law settles within
+    0.1 % of the set-point and its output overshoots by less than 5 %."""
+    ctl = robust(u0=0.0, event_period_s=0.05, lead_s=0.3)
+    errs, _ = _first_order(ctl, 0.3, 8.0, 60.0, 3000)
+    assert max(abs(e) for e in errs[-200:]) < 0.06
+    assert max(errs) < 3.0
+
+
+@pytest.mark.parametrize("interpolate", [True, False])
+def test_robust_spreads_each_event_over_its_samples(interpolate):
+    """Interpolation: between events u changes at every sample by equal increments that add
+    up to the event's step; without it u jumps at the event and is held."""
+    ctl = robust(u0=5.0, event_period_s=0.05, interpolate=interpolate)
+    us = [ctl.update(0.0, 100.0, 0.0, 0) for _ in range(10)]  # events at samples 5 and 10
+    diffs = [b - a for a, b in zip(us[4:8], us[5:9])]  # within the second period
+    if interpolate:
+        assert all(d > 0 for d in diffs) and max(diffs) - min(diffs) < 1e-12
+    else:
+        assert diffs == [0.0] * 4

@@ -37,7 +37,7 @@ from rcsmflc.plant import PlantFault
 from rcsmflc.runner import run
 from rcsmflc.welding import DEN, NUM
 
-RC_LAWS = ("rcsmflc", "rcsmflc-scaled")
+RC_LAWS = ("rcsmflc",)
 ALL = RC_LAWS + ("pid",)
 
 
@@ -119,7 +119,8 @@ def _lti_file(tmp: Path, tag: str, num, den, u_max: float) -> str:
     return str(path)
 
 
-def welding_family() -> str:
+def welding_family_cells() -> list[tuple[str, list, tuple, float]]:
+    """The family's plants: (label, num, den, u_max) of the welding model with one change."""
     dc = sum(NUM) / sum(DEN)
     u_star = 50.0 / dc
     cells = []
@@ -133,23 +134,45 @@ def welding_family() -> str:
         cells.append((f"slow pole {pole:g}", [c * k for c in NUM], den, 10.0))
     for d in (0, 3, 10):
         cells.append((f"delay {d} samples", [0.0] * d + list(NUM), DEN, 10.0))
+    return cells
+
+
+def welding_family_runs(laws, sets: list[str] | None = None) -> list[tuple[str, dict]]:
+    """Each family plant run with each law: ``[(label, {law: summary or error line})]``."""
+    out = []
+    with tempfile.TemporaryDirectory() as td:
+        tmp = Path(td)
+        for tag, num, den, u_max in welding_family_cells():
+            path = _lti_file(tmp, tag, num, den, u_max)
+            out.append((tag, {law: _run(path, list(sets or []), law) for law in laws}))
+    return out
+
+
+def welding_family_failures(laws, sets: list[str] | None = None) -> dict[str, list[str]]:
+    """The family plants on which each law does not converge (or fails)."""
+    fails: dict[str, list[str]] = {law: [] for law in laws}
+    for tag, runs in welding_family_runs(laws, sets):
+        for law, s in runs.items():
+            if isinstance(s, str) or not s["converged"]:
+                fails[law].append(tag)
+    return fails
+
+
+def welding_family() -> str:
     out = ["### Welding family (step 0 -> 50 K/s, 15 s; converged = settled in ±2 %)", "",
            "| plant | " + " | ".join(f"{c} converged / settling s / IAE" for c in ALL) + " |",
            "|---" * (len(ALL) + 1) + "|"]
-    with tempfile.TemporaryDirectory() as td:
-        tmp = Path(td)
-        for tag, num, den, u_max in cells:
-            path = _lti_file(tmp, tag, num, den, u_max)
-            row = [tag]
-            for law in ALL:
-                s = _run(path, [], law)
-                if isinstance(s, str):
-                    row.append(f"failed: {s}")
-                    continue
-                p = s["phases"][0]
-                row.append(f"{'yes' if s['converged'] else '**no**'} / "
-                           f"{_f(p['settling_time_s'])} / {p['iae']:.3g}")
-            out.append("| " + " | ".join(row) + " |")
+    for tag, runs in welding_family_runs(ALL):
+        row = [tag]
+        for law in ALL:
+            s = runs[law]
+            if isinstance(s, str):
+                row.append(f"failed: {s}")
+                continue
+            p = s["phases"][0]
+            row.append(f"{'yes' if s['converged'] else '**no**'} / "
+                       f"{_f(p['settling_time_s'])} / {p['iae']:.3g}")
+        out.append("| " + " | ".join(row) + " |")
     return "\n".join(out)
 
 

@@ -22,7 +22,7 @@ from rcsmflc.runner import run
 
 # The rover's adaptive term: the laws the rover issue compares (the rest need f_hat/b_hat of
 # a second-order plant, or repeated trials, and are welding baselines).
-ROVER_CONTROLLERS = ("rcsmflc", "rcsmflc-faithful", "rcsmflc-scaled", "pid", "smc-bl", "none")
+ROVER_CONTROLLERS = ("rcsmflc", "rcsmflc-faithful", "pid", "smc-bl", "none")
 
 
 def _fmt(x, digits=3):

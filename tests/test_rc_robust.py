@@ -1,0 +1,131 @@
+"""The robust RC-SMFLC on real plants: its targets against the tuned PI, and each remedy matters.
+
+Every run goes through :func:`rcsmflc.runner.run`: the rover in MuJoCo, the welding model and
+its variants as discrete LTI plants.  A remedy's test runs the shipped scenario with that one
+remedy switched off and shows the figure it protects getting worse (``tools/ablation.py``
+prints the whole table).
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from rcsmflc import scenario as scenarios
+from rcsmflc.runner import run
+from rcsmflc.welding import DEN, NUM
+
+
+def _summary(name: str, sets=(), controller: str = "rcsmflc", seed: int | None = None) -> dict:
+    return run(scenarios.load(name, list(sets), controller, seed)).summary
+
+
+def _graded(name: str, sets=(), controller: str = "rcsmflc", seed: int | None = None) -> list:
+    return _summary(name, sets, controller, seed)["phases"][1:]
+
+
+@pytest.fixture(scope="module")
+def uphill() -> list[dict]:
+    return _graded("rover-uphill")
+
+
+# -- the targets against the tuned PI ----------------------------------------------------------
+@pytest.mark.parametrize("scenario", ["rover-uphill", "rover-downhill"])
+def test_every_grade_is_held_within_issue_12s_bounds_of_the_tuned_pi(scenario):
+    """On each graded phase, against the critically damped PI on the same robot: IAE <= 3x,
+    settling <= the PI's + 1 s, control TV <= 1.5x, final |e| <= 0.005 m/s (measured: IAE
+    1.2-1.6x, TV 1.24-1.42x, settling within 0.4 s of the PI's, final <= 1.4e-4 m/s)."""
+    rc, pi = _graded(scenario), _graded(scenario, controller="pid")
+    for a, b in zip(rc, pi):
+        assert a["iae"] <= 3.0 * b["iae"], a["name"]
+        assert a["settling_time_s"] is not None
+        assert a["settling_time_s"] <= b["settling_time_s"] + 1.0, a["name"]
+        assert a["control_tv"] <= 1.5 * b["control_tv"], a["name"]
+        assert a["final_abs_error"] <= 0.005, a["name"]
+
+
+def test_welding_step_settles_within_3_s_at_a_lower_control_tv_than_the_pi():
+    """welding-step: the law settles in <= 3 s (measured 1.3 s) with a control TV <= 1.5x the
+    least-IAE PI's (measured 3.2 against 15.5 kW: the PI goes rail to rail)."""
+    rc = _summary("welding-step")["phases"][0]
+    pi = _summary("welding-step", controller="pid")["phases"][0]
+    assert rc["settling_time_s"] is not None and rc["settling_time_s"] <= 3.0
+    assert rc["control_tv"] <= 1.5 * pi["control_tv"]
+
+
+@pytest.mark.parametrize("scenario", ["welding-ramp-up", "welding-ramp-down"])
+def test_welding_ramps_end_within_1_percent_and_each_hold_settles(scenario):
+    """Each phase of the welding ramps ends within 1 % of the 80 K/s span (measured 0.52 % at
+    worst, on the ramps themselves), and the hold after each ramp settles."""
+    for p in _summary(scenario)["phases"]:
+        assert p["final_abs_error"] <= 0.01 * 80.0, p["name"]
+        if p["name"] == "hold":
+            assert p["settling_time_s"] is not None
+
+
+# -- each remedy matters -----------------------------------------------------------------------
+def test_interpolation_lowers_the_control_tv(uphill):
+    """Spreading each event's step over its samples (interpolate) lowers each grade's control
+    TV by over a quarter (measured 32.9 / 32.2 N against 51.5 / 52.7 N in steps)."""
+    stepped = _graded("rover-uphill", ["controller.interpolate=false"])
+    for a, b in zip(uphill, stepped):
+        assert a["control_tv"] < 0.75 * b["control_tv"]
+
+
+@pytest.mark.parametrize("override", ["controller.landing=0", "controller.expand_factor=1"])
+def test_the_search_and_its_landing_are_what_make_a_grade_fast(uphill, override):
+    """Without the exponential search (expand_factor = 1) or without the secant landing
+    (landing = 0: each progressing step shrinks) each grade's IAE is over 10x the default's
+    (measured 0.67-1.6 against 0.024 m)."""
+    off = _graded("rover-uphill", [override])
+    for a, b in zip(uphill, off):
+        assert b["iae"] > 10.0 * a["iae"]
+
+
+@pytest.mark.parametrize("override", ["controller.event_period_s=0.002",
+                                      "controller.bracket_margin=10"])
+def test_events_and_narrowing_keep_the_law_from_chattering(uphill, override):
+    """With an event at every physics step (no time-scale separation), or with the narrowed
+    bracket 21x as wide (bracket_margin = 10: no narrowing to speak of), the force chatters:
+    each grade's control TV is over 10x the default's (measured 3,200-31,900 N against 33)."""
+    off = _graded("rover-uphill", [override])
+    for a, b in zip(uphill, off):
+        assert b["control_tv"] > 10.0 * a["control_tv"]
+
+
+def test_the_floor_of_delta_sets_the_settled_dither(uphill):
+    """The settled law dithers by its floor of delta: a floor 100x higher (1e-4 of the range)
+    raises each grade's control TV by over 40 % (measured 55.5 / 57.8 N against 32.9 / 32.2)."""
+    coarse = _graded("rover-uphill", ["controller.min_delta_frac=1e-4"])
+    for a, b in zip(uphill, coarse):
+        assert b["control_tv"] > 1.4 * a["control_tv"]
+
+
+def test_the_noise_threshold_keeps_noisy_grades_within_0_03():
+    """With sigma = 0.02 m/s speed noise (seed 0) every grade ends within 0.03 m/s (measured
+    0.007 at worst); counting every prediction however small (noise_sigmas = 0) a grade ends
+    0.035 m/s off."""
+    noisy = ["noise.velocity_std=0.02"]
+    assert max(p["final_abs_error"] for p in _graded("rover-uphill", noisy, seed=0)) <= 0.03
+    off = _graded("rover-uphill", noisy + ["controller.noise_sigmas=0"], seed=0)
+    assert max(p["final_abs_error"] for p in off) > 0.03
+
+
+def test_the_lead_of_sigma_is_what_settles_a_lagging_plant():
+    """Judged on the present error (lead_s = 0, the paper's e = 0 crossings) the welding step
+    limit-cycles and never settles; on sigma = e + H edot it settles in 1.3 s."""
+    assert _summary("welding-step")["converged"]
+    assert not _summary("welding-step", ["controller.lead_s=0"])["converged"]
+
+
+def test_the_lag_refractory_period_settles_a_plant_with_dead_time(tmp_path):
+    """The welding model with a dead time of 3 samples (30 ms): waiting after a crossing for
+    the plant's measured lag before widening the search settles it; widening at once
+    (lag_refractory = false) limit-cycles."""
+    path = tmp_path / "delay3.toml"
+    path.write_text(
+        'plant = "lti"\nphases = [{ name = "step", duration_s = 15.0, start = 50.0, end = 50.0 }]\n'
+        f"[lti]\nsample_period_s = 0.01\nu_min = 0.0\nu_max = 10.0\n"
+        f"num = {[0.0] * 3 + list(NUM)!r}\nden = {list(DEN)!r}\n"
+        '[controller]\nname = "rcsmflc"\n[metrics]\nband_rel = 0.02\n')
+    assert _summary(str(path))["converged"]
+    assert not _summary(str(path), ["controller.lag_refractory=false"])["converged"]
