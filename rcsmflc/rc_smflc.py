@@ -44,6 +44,9 @@ error instead of the present one.  Each remedy is a named parameter of :class:`R
     after a crossing the law does not widen its search until the plant has answered, for as
     many events as the plant's lag measured from the last crossings (events until sigma
     turned back); not on a moving set-point, where the growing error is the set-point's;
+``lag_lead``
+    the lead of sigma is at least the shortest of the last few lags measured (a disturbance
+    only lengthens the apparent lag): a plant slower than ``lead_s`` gets the lead it needs;
 ``interpolate``
     each event's change of u is spread over the period's samples (u changes at every
     sample, as the design asks, instead of in steps the inner loop reacts to);
@@ -57,6 +60,7 @@ error instead of the present one.  Each remedy is a named parameter of :class:`R
 from __future__ import annotations
 
 import math
+from collections import deque
 from dataclasses import dataclass
 from typing import Literal
 
@@ -112,7 +116,7 @@ class RCParams:
         Initial universe; ``None`` = the actuator limits (faithful law) or a window of
         ``initial_width_frac`` of the actuator range around the initial output (robust law).
     event_period_s, lead_s, noise_sigmas, expand_factor, landing, bracket_margin,
-    lag_refractory, interpolate, anti_windup, min_delta_frac :
+    lag_refractory, lag_lead, interpolate, anti_windup, min_delta_frac :
         The robust law's remedies (see the module docstring).
     initial_width_frac : float
         The robust law's first universe, as a fraction of the actuator range.
@@ -132,6 +136,7 @@ class RCParams:
     landing: float = 0.1
     bracket_margin: float = 0.5
     lag_refractory: bool = True
+    lag_lead: bool = True
     interpolate: bool = True
     anti_windup: bool = True
     initial_width_frac: float = 0.1
@@ -242,6 +247,8 @@ class FaithfulRCSMFLC(_RCBase):
 
 #: the measured lag forgets a long measurement by this factor per later crossing
 LAG_DECAY = 0.9
+#: the lead follows the shortest of this many last lag measurements
+LAG_WINDOW = 5
 
 
 @register
@@ -280,7 +287,8 @@ class RCSMFLC(_RCBase):
         self._m = max(1, round(p.event_period_s / self.dt_s))
         period_s = self._m * self.dt_s
         # the mean of a period is half a period old
-        self._k = (p.lead_s + 0.5 * period_s) / period_s
+        self._k0 = self._k = (p.lead_s + 0.5 * period_s) / period_s
+        self._lags: deque[int] = deque(maxlen=LAG_WINDOW)
         self._sum = self._sq = 0.0
         self._moving = False
         self._e_last = math.nan
@@ -358,6 +366,11 @@ class RCSMFLC(_RCBase):
                 # the plant's lag, measured: events from a crossing until sigma turned back
                 self._lag_open = False
                 self.lag_events = max(self.lag_events * LAG_DECAY, float(self._since))
+                self._lags.append(self._since)
+                if p.lag_lead:
+                    # the lead covers at least the shortest recent lag: a disturbance only
+                    # lengthens the apparent lag, the plant's own is the lower envelope
+                    self._k = max(self._k0, float(min(self._lags)))
             if progress <= 0 and p.lag_refractory and not moving \
                     and self._since <= self.lag_events:
                 d = self.delta  # the plant has not answered the crossing yet: wait

@@ -111,10 +111,12 @@ def test_the_noise_threshold_keeps_noisy_grades_within_0_03():
 
 
 def test_the_lead_of_sigma_is_what_settles_a_lagging_plant():
-    """Judged on the present error (lead_s = 0, the paper's e = 0 crossings) the welding step
-    limit-cycles and never settles; on sigma = e + H edot it settles in 1.3 s."""
+    """Judged on the present error (lead_s = 0 and no lead from the measured lag: the paper's
+    e = 0 crossings) the welding step limit-cycles and never settles; on sigma = e + H edot it
+    settles in 1.4 s."""
     assert _summary("welding-step")["converged"]
-    assert not _summary("welding-step", ["controller.lead_s=0"])["converged"]
+    assert not _summary("welding-step", ["controller.lead_s=0",
+                                         "controller.lag_lead=false"])["converged"]
 
 
 def test_the_lag_refractory_period_settles_a_plant_with_dead_time(tmp_path):
@@ -129,3 +131,19 @@ def test_the_lag_refractory_period_settles_a_plant_with_dead_time(tmp_path):
         '[controller]\nname = "rcsmflc"\n[metrics]\nband_rel = 0.02\n')
     assert _summary(str(path))["converged"]
     assert not _summary(str(path), ["controller.lag_refractory=false"])["converged"]
+
+
+def test_the_measured_lag_gives_a_slow_plant_the_lead_it_needs(tmp_path):
+    """The welding model with its slow pole at 0.99 (a 1 s time constant, 8x the default
+    lead): with the lead raised to the shortest lag measured after its crossings it settles;
+    with the default lead alone (lag_lead = false) it does not within 15 s."""
+    pole = 0.99
+    num = [c * (1 - pole) / (1 - 0.96) for c in NUM]  # the same DC gain
+    path = tmp_path / "slow.toml"
+    path.write_text(
+        'plant = "lti"\nphases = [{ name = "step", duration_s = 15.0, start = 50.0, end = 50.0 }]\n'
+        f"[lti]\nsample_period_s = 0.01\nu_min = 0.0\nu_max = 10.0\n"
+        f"num = {num!r}\nden = {[1.0, -(pole + 0.63), pole * 0.63]!r}\n"
+        '[controller]\nname = "rcsmflc"\n[metrics]\nband_rel = 0.02\n')
+    assert _summary(str(path))["converged"]
+    assert not _summary(str(path), ["controller.lag_lead=false"])["converged"]
