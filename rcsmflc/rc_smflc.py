@@ -322,7 +322,10 @@ class RCSMFLC(_RCBase):
             self._moving = True
         self._left -= 1
         if self._left:
-            return self._limit(self.u + self._du) if self._du else self.u
+            if self._du:
+                # between two values within the limits: the ramp needs no clip
+                self.u += self._du
+            return self.u
         m = self._m
         ebar = self._sum / m
         # noise from successive differences: a smooth trend within the period is not noise

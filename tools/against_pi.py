@@ -52,6 +52,11 @@ def _f(x, d=3) -> str:
     return "-" if x is None else (f"{x:.{d}g}" if isinstance(x, float) else str(x))
 
 
+def _ratio(a: float, b: float) -> str:
+    """a / b, or "-" where the PI's figure is nil (a plant held at rest: nothing to compare)."""
+    return "-" if b < 1e-9 else f"{a / b:.2f}"
+
+
 def gap(seeds: int) -> str:
     out = ["### Graded phases against the tuned PI (rover) and the welding scenarios", "",
            "| scenario / phase | law | IAE | ×PI | settling s | PI settling s | TV | ×PI | final \\|e\\| |",
@@ -69,9 +74,9 @@ def gap(seeds: int) -> str:
             for a, b in phases:
                 out.append(
                     f"| {name} / {a['name']} | {law} | {a['iae']:.3g} | "
-                    f"{a['iae'] / b['iae']:.2f} | {_f(a['settling_time_s'])} | "
+                    f"{_ratio(a['iae'], b['iae'])} | {_f(a['settling_time_s'])} | "
                     f"{_f(b['settling_time_s'])} | {a['control_tv']:.3g} | "
-                    f"{a['control_tv'] / b['control_tv']:.2f} | {a['final_abs_error']:.3g} |")
+                    f"{_ratio(a['control_tv'], b['control_tv'])} | {a['final_abs_error']:.3g} |")
     out += ["", f"### Rover with speed noise sigma = 0.02 m/s, seeds 0-{seeds - 1}: worst graded phase",
             "", "| law | worst settling s | worst final \\|e\\| m/s | runs converged |",
             "|---|---|---|---|"]
