@@ -205,9 +205,10 @@ def test_welding_step_converges_within_1_percent(cli_json, scenario_phases):
 
 
 @pytest.mark.parametrize("name", RAMP_SCENARIOS)
-def test_welding_ramp_final_error_within_2_percent_of_span(cli_json, scenario_phases, name):
+def test_welding_ramp_final_error_within_1_percent_of_span(cli_json, scenario_phases, name):
     """Each ramp phase (start != end) of a welding ramp scenario, default RC-SMFLC: final |e|
-    <= 2 % of the ramp's span and max |e| <= the span (no divergence)."""
+    <= 1 % of the ramp's span (SPEC §5; measured 0.52 % and 0.57 %) and max |e| <= the span
+    (no divergence)."""
     ramps = [(i, n, a, b) for i, n, a, b in scenario_phases(name) if a != b]
     assert ramps, f"{name} has no phase whose set-point changes"
     summary = cli_json(name)
@@ -217,8 +218,8 @@ def test_welding_ramp_final_error_within_2_percent_of_span(cli_json, scenario_ph
         span = abs(b - a)
         figures.append((phase_name, span, ph["final_abs_error"], ph["max_abs_error"]))
     for phase_name, span, final, peak in figures:
-        assert final <= 0.02 * span, (f"{name}/{phase_name}: final |e| {final:.4g} > 2 % of "
-                                      f"span {span:g} (= {0.02 * span:.4g}); all: {figures}")
+        assert final <= 0.01 * span, (f"{name}/{phase_name}: final |e| {final:.4g} > 1 % of "
+                                      f"span {span:g} (= {0.01 * span:.4g}); all: {figures}")
         assert peak <= span, (f"{name}/{phase_name}: max |e| {peak:.4g} > span {span:g}; "
                               f"all: {figures}")
 
