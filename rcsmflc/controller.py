@@ -80,6 +80,7 @@ class Controller:
         self.u = self._initial_output(u0)
         self.mode = 0
         self.delta = NAN
+        self.sigma = NAN  # the robust RC-SMFLC's predicted error; NaN for the other laws
         self.universe_lo = NAN
         self.universe_hi = NAN
         self.events = 0

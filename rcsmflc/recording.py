@@ -54,6 +54,7 @@ Every plant::
                                also shows force/adaptive_n or input/u_kw (input/u)
     rc/bracket/crossings_<u>   a point at every crossing of e = 0 (value: the output then)
     rc/delta_<u>               the step Delta = width / n
+    rc/sigma_<y>               the robust law's sliding variable sigma = e + H edot (output units)
     rc/state/mode              +1 increase, -1 decrease (0: a law without modes)
     rc/state/events            control events so far
     rc/state/crossings         crossings of e = 0 so far
@@ -181,6 +182,7 @@ def _plant_series(plant: str) -> dict[str, Series]:
         "universe_lo": Series(f"rc/bracket/universe_lo{u}", "universe lo"),
         "universe_hi": Series(f"rc/bracket/universe_hi{u}", "universe hi"),
         "delta": Series(f"rc/delta{u}", "Delta"),
+        "sigma": Series(f"rc/sigma{ys}", "sigma = e + H edot"),
         "mode": Series("rc/state/mode", "mode"),
         "events": Series("rc/state/events", "events"),
         "crossings": Series("rc/state/crossings", "crossings"),
@@ -592,6 +594,7 @@ def _series_values(result: RunResult) -> dict[str, np.ndarray]:
     tr = result.trace
     vals = {"y": tr.y, "y_true": tr.y_true, "y_d": tr.y_d, "e": tr.y_true - tr.y_d, "u": tr.u,
             "universe_lo": tr.universe_lo, "universe_hi": tr.universe_hi, "delta": tr.delta,
+            "sigma": tr.sigma,
             "mode": tr.mode, "events": tr.events, "crossings": tr.crossings}
     for key in ("f_ff_n", "f_pd_n", "f_rc_n", "torque_nm", "saturated", "grade"):
         if key in tr.extra:
@@ -760,11 +763,14 @@ def blueprint(plant: str, compare: bool = False, first_ctl: str | None = None,
     bracket = rrb.TimeSeriesView(
         origin="rc/bracket", name="RC-SMFLC: output inside its universe",
         contents=["$origin/**", f"+ /{_output_path(plant)}/**"])
-    rc = rrb.Horizontal(
-        bracket,
-        rrb.Vertical(rrb.TimeSeriesView(origin=f"rc/delta{u}", name="RC-SMFLC: Delta"),
-                     rrb.TimeSeriesView(origin="rc/state", name="RC-SMFLC: mode, events, crossings")),
-        column_shares=[2, 1], name="RC internals")
+    rc = rrb.Vertical(
+        rrb.Horizontal(bracket, rrb.TimeSeriesView(origin=f"rc/sigma{ys}",
+                                                   name="RC-SMFLC: sigma, the predicted error"),
+                       column_shares=[2, 1]),
+        rrb.Horizontal(rrb.TimeSeriesView(origin=f"rc/delta{u}", name="RC-SMFLC: Delta"),
+                       rrb.TimeSeriesView(origin="rc/state",
+                                          name="RC-SMFLC: mode, events, crossings")),
+        row_shares=[3, 2], name="RC internals")
     docs = rrb.Tabs(
         rrb.TextDocumentView(origin="results/metrics", name="metrics"),
         rrb.TextDocumentView(origin="scenario/parameters", name="scenario"),

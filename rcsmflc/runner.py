@@ -42,6 +42,7 @@ class Trace:
     u: np.ndarray
     mode: np.ndarray
     delta: np.ndarray
+    sigma: np.ndarray
     universe_lo: np.ndarray
     universe_hi: np.ndarray
     events: np.ndarray
@@ -229,7 +230,7 @@ class _Recorder:
                 last_events = rec.snap(k)
     """
 
-    INSPECT = ("mode", "delta", "universe_lo", "universe_hi", "events", "crossings")
+    INSPECT = ("mode", "delta", "sigma", "universe_lo", "universe_hi", "events", "crossings")
     COLUMNS = ("y", "y_true", "u")
 
     def __init__(self, ctl, columns: tuple[str, ...] = ()) -> None:
@@ -245,7 +246,8 @@ class _Recorder:
         ``events`` count."""
         c = self._ctl
         self._snap_k.append(k)
-        self._snaps.append((c.mode, c.delta, c.universe_lo, c.universe_hi, c.events, c.crossings))
+        self._snaps.append((c.mode, c.delta, c.sigma, c.universe_lo, c.universe_hi, c.events,
+                            c.crossings))
         return c.events
 
     def columns_as_arrays(self) -> dict[str, np.ndarray]:

@@ -170,8 +170,10 @@ def test_readme_documents_every_entity_path():
     text = (REPO / "README.md").read_text(encoding="utf-8")
     section = text.split("## Recordings (Rerun)", 1)[1].split("\n## ", 1)[0]
     paths = set(recording.entity_paths("rover") + recording.entity_paths("welding"))
-    # the README writes the unit-suffixed RC paths once, as ``..._<u>``
-    generic = {re.sub(r"_(n|kw)$", "_<u>", p) if p.startswith("rc/") else p for p in paths}
+    # the README writes the unit-suffixed RC paths once, as ``..._<u>`` (input units) or
+    # ``..._<y>`` (output units)
+    generic = {re.sub(r"_(mps|k_per_s)$", "_<y>", re.sub(r"_(n|kw)$", "_<u>", p))
+               if p.startswith("rc/") else p for p in paths}
     missing = sorted(p for p in generic if p not in section)
     assert not missing, missing
 
