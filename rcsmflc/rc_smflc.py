@@ -47,6 +47,11 @@ error instead of the present one.  Each remedy is a named parameter of :class:`R
 ``lag_lead``
     the lead of sigma is at least the shortest of the last few lags measured (a disturbance
     only lengthens the apparent lag): a plant slower than ``lead_s`` gets the lead it needs;
+``stretch_events`` / ``max_stretches``
+    the event period set from the plant's measured lag: when the median of the last few lags
+    spans this many events and the excursions between crossings do not decay (a limit cycle,
+    a dead time the events are too short for), the period doubles, at most ``max_stretches``
+    times (0 = never);
 ``interpolate``
     each event's change of u is spread over the period's samples (u changes at every
     sample, as the design asks, instead of in steps the inner loop reacts to);
@@ -116,7 +121,8 @@ class RCParams:
         Initial universe; ``None`` = the actuator limits (faithful law) or a window of
         ``initial_width_frac`` of the actuator range around the initial output (robust law).
     event_period_s, lead_s, noise_sigmas, expand_factor, landing, bracket_margin,
-    lag_refractory, lag_lead, interpolate, anti_windup, min_delta_frac :
+    lag_refractory, lag_lead, stretch_events, max_stretches, interpolate, anti_windup,
+    min_delta_frac :
         The robust law's remedies (see the module docstring).
     initial_width_frac : float
         The robust law's first universe, as a fraction of the actuator range.
@@ -137,6 +143,8 @@ class RCParams:
     bracket_margin: float = 0.5
     lag_refractory: bool = True
     lag_lead: bool = True
+    stretch_events: int = 5
+    max_stretches: int = 1
     interpolate: bool = True
     anti_windup: bool = True
     initial_width_frac: float = 0.1
@@ -159,6 +167,10 @@ class RCParams:
         require(1 <= self.expand_factor <= 100, "expand_factor",
                 f"must be in [1, 100], got {show(self.expand_factor)}")
         require(0 <= self.landing <= 1, "landing", f"must be in [0, 1], got {show(self.landing)}")
+        require(0 <= self.stretch_events <= 1000, "stretch_events",
+                f"must be in [0, 1000] (0 = never), got {show(self.stretch_events)}")
+        require(0 <= self.max_stretches <= 10, "max_stretches",
+                f"must be in [0, 10], got {show(self.max_stretches)}")
         # 0.5 shipped; 1e308 made the narrowed universe inf - inf = NaN wide
         require(0 <= self.bracket_margin <= MAX_BRACKET_MARGIN, "bracket_margin",
                 f"must be in [0, {MAX_BRACKET_MARGIN:g}], got {show(self.bracket_margin)}")
@@ -247,6 +259,8 @@ class FaithfulRCSMFLC(_RCBase):
 
 #: the measured lag forgets a long measurement by this factor per later crossing
 LAG_DECAY = 0.9
+#: excursions between crossings that shrink by less than this ratio are a limit cycle
+CYCLE_RATIO = 0.5
 #: the lead follows the shortest of this many last lag measurements
 LAG_WINDOW = 5
 
@@ -271,8 +285,8 @@ class RCSMFLC(_RCBase):
     5. the rule base (eq. 45) moves u by one subset of the universe placed ahead of u.
 
     ``events`` counts the events, ``crossings`` the crossings of sigma = 0, ``expansions``
-    the search's widenings; ``lag_events`` is the lag measured (events), ``sigma`` the last
-    sliding variable.
+    the search's widenings, ``stretches`` the doublings of the event period; ``lag_events`` is
+    the lag measured (events), ``sigma`` the last sliding variable.
     """
 
     name = "rcsmflc"
@@ -305,6 +319,8 @@ class RCSMFLC(_RCBase):
         self.sigma = math.nan
         self.lag_events = 1.0
         self.expansions = 0
+        self.stretches = 0
+        self._peak = self._peak_last = self._peak_before = self._peak_same = 0.0
 
     def update(self, y: float, y_d: float, yd_rate: float = 0.0, saturation: int = 0) -> float:
         """Per sample: add the error to the period's sums, move u along its ramp; at the
@@ -359,7 +375,11 @@ class RCSMFLC(_RCBase):
             self._moved = 0.0
             return self.u
         self._since += 1
+        self._peak = max(self._peak, abs(ebar))
         if self._side and side != self._side:
+            # the excursion just ended, and the last one on the same side (two crossings ago)
+            self._peak_same, self._peak_before = self._peak_before, self._peak_last
+            self._peak_last, self._peak = self._peak, 0.0
             self._narrow(self._u_side[-side], self.u, p.bracket_margin, self._min_width)
             self._since = 0
             self._lag_open = True
@@ -374,6 +394,19 @@ class RCSMFLC(_RCBase):
                     # the lead covers at least the shortest recent lag: a disturbance only
                     # lengthens the apparent lag, the plant's own is the lower envelope
                     self._k = max(self._k0, float(min(self._lags)))
+                if (p.stretch_events and not moving and len(self._lags) == self._lags.maxlen
+                        and sorted(self._lags)[len(self._lags) // 2] >= p.stretch_events
+                        and self._peak_last >= CYCLE_RATIO * self._peak_same
+                        and self.stretches < p.max_stretches
+                        and self._m * self.dt_s * 2 <= MAX_EVENT_PERIOD_S):
+                    # even the shortest lag spans several events: events twice as long
+                    self._m *= 2
+                    period_s = self._m * self.dt_s
+                    self._k0 = (p.lead_s + 0.5 * period_s) / period_s
+                    self._k = max(self._k0, 0.5 * self._k)
+                    self._lags.clear()
+                    self.lag_events = max(1.0, 0.5 * self.lag_events)
+                    self.stretches += 1
             if progress <= 0 and p.lag_refractory and not moving \
                     and self._since <= self.lag_events:
                 d = self.delta  # the plant has not answered the crossing yet: wait

@@ -112,25 +112,46 @@ def test_the_noise_threshold_keeps_noisy_grades_within_0_03():
 
 def test_the_lead_of_sigma_is_what_settles_a_lagging_plant():
     """Judged on the present error (lead_s = 0 and no lead from the measured lag: the paper's
-    e = 0 crossings) the welding step limit-cycles and never settles; on sigma = e + H edot it
-    settles in 1.4 s."""
-    assert _summary("welding-step")["converged"]
-    assert not _summary("welding-step", ["controller.lead_s=0",
-                                         "controller.lag_lead=false"])["converged"]
+    e = 0 crossings) the welding step limit-cycles: it settles only in 5.4 s, once the event
+    period has stretched, with an IAE 9x the default's (158 against 17.2), and never with the
+    events held at 40 ms; on sigma = e + H edot it settles in 1.4 s."""
+    default = _summary("welding-step")["phases"][0]
+    no_lead = ["controller.lead_s=0", "controller.lag_lead=false"]
+    lagging = _summary("welding-step", no_lead)["phases"][0]
+    assert default["settling_time_s"] is not None and default["settling_time_s"] <= 3.0
+    assert lagging["settling_time_s"] is None or lagging["settling_time_s"] > 5.0
+    assert lagging["iae"] > 5.0 * default["iae"]
+    assert not _summary("welding-step", no_lead + ["controller.stretch_events=0"])["converged"]
+
+
+def _delayed_welding(tmp_path, samples: int) -> str:
+    """The welding model behind a dead time of ``samples`` samples, welding-step's step."""
+    path = tmp_path / f"delay{samples}.toml"
+    path.write_text(
+        'plant = "lti"\nphases = [{ name = "step", duration_s = 15.0, start = 50.0, end = 50.0 }]\n'
+        f"[lti]\nsample_period_s = 0.01\nu_min = 0.0\nu_max = 10.0\n"
+        f"num = {[0.0] * samples + list(NUM)!r}\nden = {list(DEN)!r}\n"
+        '[controller]\nname = "rcsmflc"\n[metrics]\nband_rel = 0.02\n')
+    return str(path)
 
 
 def test_the_lag_refractory_period_settles_a_plant_with_dead_time(tmp_path):
     """The welding model with a dead time of 3 samples (30 ms): waiting after a crossing for
-    the plant's measured lag before widening the search settles it; widening at once
+    the plant's measured lag before widening the search settles it (3.1 s); widening at once
     (lag_refractory = false) limit-cycles."""
-    path = tmp_path / "delay3.toml"
-    path.write_text(
-        'plant = "lti"\nphases = [{ name = "step", duration_s = 15.0, start = 50.0, end = 50.0 }]\n'
-        f"[lti]\nsample_period_s = 0.01\nu_min = 0.0\nu_max = 10.0\n"
-        f"num = {[0.0] * 3 + list(NUM)!r}\nden = {list(DEN)!r}\n"
-        '[controller]\nname = "rcsmflc"\n[metrics]\nband_rel = 0.02\n')
-    assert _summary(str(path))["converged"]
-    assert not _summary(str(path), ["controller.lag_refractory=false"])["converged"]
+    path = _delayed_welding(tmp_path, 3)
+    assert _summary(path)["converged"]
+    assert not _summary(path, ["controller.lag_refractory=false"])["converged"]
+
+
+def test_events_stretched_to_the_measured_lag_settle_a_long_dead_time(tmp_path):
+    """The welding model behind 10 samples (100 ms) of dead time limit-cycles on 40 ms
+    events; once the lags measured span 5 events and the excursions do not decay, the event
+    period doubles and the loop settles (in 12 s); never stretching (stretch_events = 0) it
+    cycles to the end."""
+    path = _delayed_welding(tmp_path, 10)
+    assert _summary(path)["converged"]
+    assert not _summary(path, ["controller.stretch_events=0"])["converged"]
 
 
 def test_the_measured_lag_gives_a_slow_plant_the_lead_it_needs(tmp_path):

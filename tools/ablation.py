@@ -40,6 +40,7 @@ ABLATIONS = {
     "bracket_margin -> 0": ["controller.bracket_margin=0"],
     "lag_refractory off": ["controller.lag_refractory=false"],
     "lag_lead off": ["controller.lag_lead=false"],
+    "stretch off (stretch_events -> 0)": ["controller.stretch_events=0"],
     "interpolate off": ["controller.interpolate=false"],
     "anti_windup off": ["controller.anti_windup=false"],
     "min_delta_frac -> 1e-4": ["controller.min_delta_frac=1e-4"],
