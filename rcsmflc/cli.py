@@ -96,6 +96,9 @@ def _parser() -> argparse.ArgumentParser:
     cmp_.add_argument("--controllers", metavar="A,B,...",
                       help="controllers to compare (default: all that apply to the scenario)")
     _add_recording_args(cmp_, "recordings/<scenario>-compare.rrd")
+    from . import plot  # matplotlib is imported by its handler only
+
+    plot.add_parser(sub)
     return ap
 
 
@@ -152,6 +155,10 @@ def _main(argv: list[str] | None) -> int:
             status = _list()
         elif args.command == "compare":
             status = _compare(args)
+        elif args.command == "plot":
+            from . import plot
+
+            status = plot.main(args)
         else:
             status = _run(args)
         # Decided before the last flush: what is printed is complete once written (a pipe
