@@ -205,20 +205,33 @@ def _crossing_idx(trace) -> np.ndarray:
     return np.flatnonzero(np.diff(c) > 0) + 1 if len(c) > 1 else np.zeros(0, dtype=int)
 
 
-def run_figure(plt, results, names, title: str | None = None, figsize=FIGSIZE_IN):
-    """The figure of one scenario run by each controller in ``names`` (``results`` alike)."""
+#: the rover's panels, in order: name -> height ratio
+ROVER_PANELS = {"speed": 3.0, "force": 3.0, "grade": 1.5, "universe": 3.0}
+
+
+def run_figure(plt, results, names, title: str | None = None, figsize=FIGSIZE_IN,
+               panels: tuple[str, ...] | None = None, xlim: tuple[float, float] | None = None):
+    """The figure of one scenario run by each controller in ``names`` (``results`` alike).
+
+    ``panels`` (rover only): a subset of :data:`ROVER_PANELS`, default all four; ``xlim``
+    the time range drawn (default the whole run).
+    """
     plant = results[0].summary["plant"]
     if plant == "rover":
-        fig, axes = plt.subplots(4, 1, sharex=True, figsize=figsize, dpi=DPI,
-                                 gridspec_kw={"height_ratios": [3, 3, 1.5, 3]})
-        _rover(axes, results, names)
+        panels = tuple(panels or ROVER_PANELS)
+        fig, axes = plt.subplots(len(panels), 1, sharex=True, figsize=figsize, dpi=DPI,
+                                 squeeze=False,
+                                 gridspec_kw={"height_ratios": [ROVER_PANELS[p] for p in panels]})
+        axes = list(axes[:, 0])
+        _rover(dict(zip(panels, axes)), results, names)
     else:
         fig, axes = plt.subplots(3, 1, sharex=True, figsize=figsize, dpi=DPI,
                                  gridspec_kw={"height_ratios": [3, 2.5, 2]})
         _discrete(axes, results, names, plant)
     _phases(axes, results[0].summary, axes[0])
     axes[-1].set_xlabel("time (s)")
-    axes[-1].set_xlim(0.0, max(float(r.trace.t_s[-1]) for r in results if len(r.trace.t_s)))
+    axes[-1].set_xlim(*(xlim or (0.0, max(float(r.trace.t_s[-1]) for r in results
+                                          if len(r.trace.t_s)))))
     for ax in axes:
         ax.grid(True, alpha=0.3)
         ax.legend(loc="best", fontsize=8, framealpha=0.85)
@@ -228,18 +241,23 @@ def run_figure(plt, results, names, title: str | None = None, figsize=FIGSIZE_IN
     return fig
 
 
-def _rover(axes, results, names) -> None:
-    ax_v, ax_f, ax_g, ax_u = axes
+def _rover(axes: dict, results, names) -> None:
     first = results[0]
-    ax_v.plot(first.trace.t_s, first.trace.y_d, color="k", ls="--", lw=1.0, label="v_d", zorder=5)
+    ax_v, ax_f, ax_g, ax_u = (axes.get(k) for k in ROVER_PANELS)
+    if ax_v is not None:
+        ax_v.plot(first.trace.t_s, first.trace.y_d, color="k", ls="--", lw=1.0, label="v_d",
+                  zorder=5)
     for r, n in zip(results, names):
         tr, c = r.trace, color(n, names)
-        ax_v.plot(tr.t_s, tr.y_true, color=c, lw=1.3, label=f"v, {n}")
-        ax_f.plot(tr.t_s, tr.extra["f_rc_n"], color=c, lw=1.3, label=f"F_RC, {n}")
-        ax_g.plot(tr.t_s, 100.0 * np.asarray(tr.extra["grade"]), color=c, lw=1.0,
-                  label=f"under {n}" if len(results) > 1 else "grade")
+        if ax_v is not None:
+            ax_v.plot(tr.t_s, tr.y_true, color=c, lw=1.3, label=f"v, {n}")
+        if ax_f is not None:
+            ax_f.plot(tr.t_s, tr.extra["f_rc_n"], color=c, lw=1.3, label=f"F_RC, {n}")
+        if ax_g is not None:
+            ax_g.plot(tr.t_s, 100.0 * np.asarray(tr.extra["grade"]), color=c, lw=1.0,
+                      label=f"under {n}" if len(results) > 1 else "grade")
         lo, hi = np.asarray(tr.universe_lo), np.asarray(tr.universe_hi)
-        if np.isfinite(lo).any():
+        if ax_u is not None and np.isfinite(lo).any():
             ax_u.fill_between(tr.t_s, lo, hi, color=c, alpha=0.25, step="post", lw=0,
                               label=f"universe, {n}")
             ax_u.plot(tr.t_s, lo, color=c, lw=0.6, alpha=0.7, drawstyle="steps-post")
@@ -247,28 +265,33 @@ def _rover(axes, results, names) -> None:
             ax_u.plot(tr.t_s, tr.extra["f_rc_n"], color=c, lw=1.1, label=f"F_RC, {n}")
             k = _crossing_idx(tr)
             if len(k):  # a rug along the axis' foot, one row per law (hundreds of them)
-                row = 0.03 + 0.06 * sum(1 for _ in ax_u.get_legend_handles_labels()[1]
-                                        if _.startswith("crossings"))
+                row = 0.03 + 0.06 * sum(1 for lab in ax_u.get_legend_handles_labels()[1]
+                                        if lab.startswith("crossings"))
                 ax_u.plot(tr.t_s[k], np.full(len(k), row), ls="none", marker="|", ms=7,
                           color=c, transform=ax_u.get_xaxis_transform(),
                           label=f"crossings of e = 0, {n} ({len(k)})")
     s = first.summary
     m = s["mass_kg"] + s.get("payload_kg", 0.0)
     grade = np.asarray(first.trace.extra["grade"])
-    ax_f.plot(first.trace.t_s, m * G * np.sin(np.arctan(grade)), color="k", ls="--", lw=1.2, zorder=5,
-              label=f"m g sin θ (m = {m:g} kg): what the grade needs")
-    ax_v.set_ylabel("speed (m/s)")
-    ax_f.set_ylabel("force (N)")
-    ax_g.set_ylabel("grade (%)")
-    ax_u.set_ylabel("F_RC, universe (N)")
-    ax_v.set_title("speed and its set-point", fontsize=10, loc="left")
-    ax_f.set_title("the adaptive term F_RC and the force the grade needs", fontsize=10, loc="left")
-    ax_g.set_title("grade under the robot", fontsize=10, loc="left")
-    ax_u.set_title("RC-SMFLC: its universe of discourse and the crossings of e = 0",
-                   fontsize=10, loc="left")
-    if not ax_u.lines:
-        ax_u.text(0.5, 0.5, "no RC-SMFLC law drawn (no universe)", transform=ax_u.transAxes,
-                  ha="center", va="center", color="0.4")
+    if ax_f is not None:
+        ax_f.plot(first.trace.t_s, m * G * np.sin(np.arctan(grade)), color="k", ls="--", lw=1.2,
+                  zorder=5, label=f"m g sin θ (m = {m:g} kg): what the grade needs")
+        ax_f.set_ylabel("force (N)")
+        ax_f.set_title("the adaptive term F_RC and the force the grade needs", fontsize=10,
+                       loc="left")
+    if ax_v is not None:
+        ax_v.set_ylabel("speed (m/s)")
+        ax_v.set_title("speed and its set-point", fontsize=10, loc="left")
+    if ax_g is not None:
+        ax_g.set_ylabel("grade (%)")
+        ax_g.set_title("grade under the robot", fontsize=10, loc="left")
+    if ax_u is not None:
+        ax_u.set_ylabel("F_RC, universe (N)")
+        ax_u.set_title("RC-SMFLC: its universe of discourse and the crossings of e = 0",
+                       fontsize=10, loc="left")
+        if not ax_u.lines:
+            ax_u.text(0.5, 0.5, "no RC-SMFLC law drawn (no universe)", transform=ax_u.transAxes,
+                      ha="center", va="center", color="0.4")
 
 
 def _discrete(axes, results, names, plant) -> None:

@@ -117,6 +117,9 @@ COMPARE_LANE_M = 0.8
 VISIBLE_GROUPS = (0, 1, 2)
 #: the arena's checker colours (terrain.py's ground texture), alternating per metre of x
 TERRAIN_COLORS = np.array([[89, 102, 77, 255], [115, 128, 102, 255]], dtype=np.uint8)
+#: half width across y of the drawn ``segments`` ground, m (at least; the physics' is
+#: ``terrain.HALF_WIDTH_M``, 5 m)
+DRAWN_HALF_WIDTH_M = 15.0
 TERRAIN_SIDE_COLOR = np.array([70, 60, 50, 255], dtype=np.uint8)
 #: one colour per controller in comparisons (and per series in a single run)
 PALETTE = np.array([
@@ -419,8 +422,11 @@ def terrain_mesh(model) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
     boxes = world[model.geom_type[world] == _BOX]
     if len(boxes):
         rots = np.stack([_rotmat(model.geom_quat[g]) for g in boxes])
-        parts += _box_meshes(model.geom_pos[boxes].astype(float), rots,
-                             model.geom_size[boxes, :3].astype(float))
+        halves = model.geom_size[boxes, :3].astype(float)
+        # drawn wider than the physics' ground (display only: the terrain is constant
+        # across y), so that from the robot's eye it reads as ground, not as a strip
+        halves[:, 1] = np.maximum(halves[:, 1], DRAWN_HALF_WIDTH_M)
+        parts += _box_meshes(model.geom_pos[boxes].astype(float), rots, halves)
     for g in world:
         kind = int(model.geom_type[g])
         c = model.geom_pos[g].astype(float)
@@ -753,22 +759,38 @@ def parameters_markdown(result: RunResult, controllers: Sequence[str] | None = N
 
 
 # -- blueprint ------------------------------------------------------------------------------------
+def _whole_run() -> rrb.VisibleTimeRange:
+    """The time range of a time-series view that shows the whole run (not a window)."""
+    return rrb.VisibleTimeRange(TIME, start=rrb.TimeRangeBoundary.infinite(),
+                                end=rrb.TimeRangeBoundary.infinite())
+
+
+def _series(**kw) -> rrb.TimeSeriesView:
+    """A time-series view of the whole run: its data range and its x axis both unbounded
+    (``axis_x`` keeps the view from scrolling a window along with the time cursor)."""
+    return rrb.TimeSeriesView(
+        **kw, time_ranges=[_whole_run()],
+        axis_x=rrb.archetypes.TimeAxis(view_range=rrb.TimeRange(
+            start=rrb.TimeRangeBoundary.infinite(), end=rrb.TimeRangeBoundary.infinite())))
+
+
 def blueprint(plant: str, compare: bool = False, first_ctl: str | None = None,
               chassis: str = "chassis") -> rrb.Blueprint:
     """The default layout: the 3-D view (rover) beside stacked plots, documents in tabs.
 
     The 3-D view follows the robot body ``chassis`` (its entity name under ``world/rover``).
+    Every time-series view shows the whole run.
     """
     ys, u, y_unit, u_unit = _units(plant)
-    bracket = rrb.TimeSeriesView(
+    bracket = _series(
         origin="rc/bracket", name="RC-SMFLC: output inside its universe",
         contents=["$origin/**", f"+ /{_output_path(plant)}/**"])
     rc = rrb.Vertical(
-        rrb.Horizontal(bracket, rrb.TimeSeriesView(origin=f"rc/sigma{ys}",
+        rrb.Horizontal(bracket, _series(origin=f"rc/sigma{ys}",
                                                    name="RC-SMFLC: sigma, the predicted error"),
                        column_shares=[2, 1]),
-        rrb.Horizontal(rrb.TimeSeriesView(origin=f"rc/delta{u}", name="RC-SMFLC: Delta"),
-                       rrb.TimeSeriesView(origin="rc/state",
+        rrb.Horizontal(_series(origin=f"rc/delta{u}", name="RC-SMFLC: Delta"),
+                       _series(origin="rc/state",
                                           name="RC-SMFLC: mode, events, crossings")),
         row_shares=[3, 2], name="RC internals")
     docs = rrb.Tabs(
@@ -780,21 +802,24 @@ def blueprint(plant: str, compare: bool = False, first_ctl: str | None = None,
         speed_contents = (["+ $origin/v_true_mps/**", "+ $origin/v_d_mps"] if compare
                           else ["$origin/**"])
         plots = rrb.Vertical(
-            rrb.TimeSeriesView(origin="speed", name="speed (m/s)", contents=speed_contents),
+            _series(origin="speed", name="speed (m/s)", contents=speed_contents),
             # compared, the total force alone (one line per controller); F_RC is in the
             # bracket plot
-            rrb.TimeSeriesView(origin="force", name="total force (N)" if compare else "forces (N)",
+            _series(origin="force", name="total force (N)" if compare else "forces (N)",
                                contents=["+ $origin/total_n/**"] if compare else ["$origin/**"]),
             rc,
-            rrb.TimeSeriesView(origin="grade", name="grade: truth vs F_RC / (m g)"),
-            rrb.Tabs(rrb.TimeSeriesView(origin="error", name="error (m/s)"),
-                     rrb.TimeSeriesView(origin="wheels", name="wheel torque (N m), saturated")),
+            _series(origin="grade", name="grade: truth vs F_RC / (m g)"),
+            rrb.Tabs(_series(origin="error", name="error (m/s)"),
+                     _series(origin="wheels", name="wheel torque (N m), saturated")),
             row_shares=[2, 2, 2, 1.5, 1.5], name="plots")
         track = (f"world/rover/{first_ctl}/{chassis}" if compare and first_ctl
                  else f"world/rover/{chassis}")
+        # Tracking only: an explicit eye position or look target in the blueprint pins the
+        # eye there and the viewer (0.41, seen in headless screenshots) no longer follows.
         scene = rrb.Spatial3DView(
             origin="world", name="3-D scene",
-            eye_controls=rrb.EyeControls3D(tracking_entity=track),
+            eye_controls=rrb.EyeControls3D(kind=rrb.Eye3DKind.Orbital, eye_up=[0.0, 0.0, 1.0],
+                                           tracking_entity=track),
             overrides={"world/path/**" if compare else "world/path": rrb.VisibleTimeRanges(
                 timeline=TIME, start=rrb.TimeRangeBoundary.infinite(),
                 end=rrb.TimeRangeBoundary.cursor_relative())})
@@ -804,9 +829,9 @@ def blueprint(plant: str, compare: bool = False, first_ctl: str | None = None,
         out_contents = ([f"+ $origin/y_true{ys}/**", f"+ $origin/y_d{ys}"] if compare
                         else ["$origin/**"])
         plots = rrb.Vertical(
-            rrb.TimeSeriesView(origin="output", name=f"output y ({y_unit})", contents=out_contents),
-            rrb.TimeSeriesView(origin="input", name=f"input u ({u_unit})"),
-            rrb.TimeSeriesView(origin="error", name=f"error ({y_unit})"),
+            _series(origin="output", name=f"output y ({y_unit})", contents=out_contents),
+            _series(origin="input", name=f"input u ({u_unit})"),
+            _series(origin="error", name=f"error ({y_unit})"),
             rc, row_shares=[2, 1.5, 1, 2], name="plots")
         layout = rrb.Horizontal(plots, docs, column_shares=[2, 1])
     return rrb.Blueprint(layout, collapse_panels=False)

@@ -648,3 +648,36 @@ def test_rerun_rrd_verify_accepts_every_recording_the_tests_wrote():
     proc = subprocess.run([str(RERUN), "rrd", "verify", *map(str, files)],
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stdout + proc.stderr
+
+
+def _blueprint_rows(path: Path) -> dict[str, dict]:
+    reader = RrdReader(path)
+    rows = {}
+    for chunk in reader.stream(store=reader.blueprints()[0]).to_chunks():
+        rb = chunk.to_record_batch()
+        for name in rb.schema.names:
+            if name.startswith(("EyeControls3D:", "TimeAxis:", "VisibleTimeRanges:")):
+                rows.setdefault(name, []).append(rb.column(name).to_pylist()[0])
+    return rows
+
+
+def test_the_blueprint_tracks_the_chassis_and_shows_the_whole_run(rover_run, tmp_path):
+    """Read back from the file: the 3-D view's eye tracks the chassis, and every time-series
+    view's data range and x axis are unbounded on both sides (the whole run, no window)."""
+    path = tmp_path / "bp.rrd"
+    recording.write([rover_run[0]], path)
+    WRITTEN.append(path)
+    rows = _blueprint_rows(path)
+    assert rows["EyeControls3D:tracking_entity"] == [["world/rover/chassis"]]
+    axes = rows["TimeAxis:view_range"]
+    assert len(axes) >= 8 and all(a == [{"start": None, "end": None}] for a in axes)
+    whole = [r for r in rows["VisibleTimeRanges:ranges"]
+             if r == [{"timeline": "sim_time", "range": {"start": None, "end": None}}]]
+    assert len(whole) == len(axes)
+
+
+def test_the_drawn_terrain_is_wider_than_the_physics_ground(rover_run):
+    from rcsmflc.terrain import HALF_WIDTH_M
+
+    p, _, _, _ = recording.terrain_mesh(rover_run[0].model)
+    assert p[:, 1].max() >= recording.DRAWN_HALF_WIDTH_M > HALF_WIDTH_M
