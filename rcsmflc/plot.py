@@ -269,7 +269,7 @@ def _rover(axes: dict, results, names) -> None:
                                         if lab.startswith("crossings"))
                 ax_u.plot(tr.t_s[k], np.full(len(k), row), ls="none", marker="|", ms=7,
                           color=c, transform=ax_u.get_xaxis_transform(),
-                          label=f"crossings of e = 0, {n} ({len(k)})")
+                          label=f"crossings (narrowings), {n} ({len(k)})")
     s = first.summary
     m = s["mass_kg"] + s.get("payload_kg", 0.0)
     grade = np.asarray(first.trace.extra["grade"])
@@ -287,8 +287,8 @@ def _rover(axes: dict, results, names) -> None:
         ax_g.set_title("grade under the robot", fontsize=10, loc="left")
     if ax_u is not None:
         ax_u.set_ylabel("F_RC, universe (N)")
-        ax_u.set_title("RC-SMFLC: its universe of discourse and the crossings of e = 0",
-                       fontsize=10, loc="left")
+        ax_u.set_title("RC-SMFLC: its universe of discourse and its crossings "
+                       "(of sigma = 0 robust, e = 0 faithful)", fontsize=10, loc="left")
         if not ax_u.lines:
             ax_u.text(0.5, 0.5, "no RC-SMFLC law drawn (no universe)", transform=ax_u.transAxes,
                       ha="center", va="center", color="0.4")

@@ -57,7 +57,7 @@ Every plant::
     rc/sigma_<y>               the robust law's sliding variable sigma = e + H edot (output units)
     rc/state/mode              +1 increase, -1 decrease (0: a law without modes)
     rc/state/events            control events so far
-    rc/state/crossings         crossings of e = 0 so far
+    rc/state/crossings         crossings so far (of sigma = 0 robust, e = 0 faithful)
     events/crossings           a TextLog line at every crossing (output, bracket, Delta)
     events/phases              a TextLog line at the start of every phase
     events/stopped             why the run stopped early (fault or Ctrl-C), if it did
