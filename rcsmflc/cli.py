@@ -1,4 +1,5 @@
-"""Command line: ``rcsmflc list``, ``rcsmflc run SCENARIO [...]``, ``rcsmflc compare SCENARIO``.
+"""Command line: ``rcsmflc list``, ``rcsmflc run SCENARIO [...]``, ``rcsmflc compare SCENARIO``,
+``rcsmflc sweep SPEC.toml`` (:mod:`rcsmflc.sweep`).
 
 ``run`` and ``compare`` write a Rerun recording by default (``recordings/<scenario>-
 <controller>.rrd``, ``recordings/<scenario>-compare.rrd``); ``--rrd PATH`` chooses the file,
@@ -96,6 +97,18 @@ def _parser() -> argparse.ArgumentParser:
     cmp_.add_argument("--controllers", metavar="A,B,...",
                       help="controllers to compare (default: all that apply to the scenario)")
     _add_recording_args(cmp_, "recordings/<scenario>-compare.rrd")
+    sw = sub.add_parser("sweep", help="many runs from a sweep spec (TOML), one JSON line each")
+    sw.add_argument("spec", metavar="SPEC.toml", help="the sweep spec")
+    sw.add_argument("--workers", type=int, metavar="N",
+                    help="local worker processes (default: the machine's cores)")
+    sw.add_argument("--address", metavar="tcp://HOST:PORT",
+                    help="run on this Dask scheduler instead (needs the [dask] extra)")
+    sw.add_argument("--out", metavar="FILE.jsonl", help="output (default: sweeps/<spec>.jsonl)")
+    sw.add_argument("--resume", action="store_true", help="skip the tasks already in --out")
+    sw.add_argument("--rrd", metavar="worst:K",
+                    help="afterwards, re-run and record the K worst runs of each controller")
+    sw.add_argument("--json", action="store_true", help="print exactly one JSON object")
+    sw.add_argument("--quiet", action="store_true", help="no progress and no closing line")
     return ap
 
 
@@ -152,6 +165,10 @@ def _main(argv: list[str] | None) -> int:
             status = _list()
         elif args.command == "compare":
             status = _compare(args)
+        elif args.command == "sweep":
+            from . import sweep
+
+            status = sweep.main(args)
         else:
             status = _run(args)
         # Decided before the last flush: what is printed is complete once written (a pipe
