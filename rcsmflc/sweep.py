@@ -629,8 +629,8 @@ def summarize(lines: list[dict], order: list[str]) -> dict:
     return out
 
 
-def worst(lines: list[dict], controller: str, k: int) -> list[dict]:
-    """The ``k`` worst lines of a controller: failed, then not converged, then the slowest to
+def worst(lines: list[dict], controller: str) -> list[dict]:
+    """A controller's lines, worst first: failed, then not converged, then the slowest to
     settle (never first), then the largest IAE; ties by task order (stable)."""
     def badness(ln):
         if "error" in ln:
@@ -639,7 +639,7 @@ def worst(lines: list[dict], controller: str, k: int) -> list[dict]:
         return (0 if r["converged"] else 1, run_settling(r), run_iae(r))
 
     rows = [ln for ln in lines if ln["controller"] == controller]
-    return sorted(rows, key=badness, reverse=True)[:k]
+    return sorted(rows, key=badness, reverse=True)
 
 
 def _fmt(v, unit="") -> str:
@@ -703,6 +703,10 @@ def main(args) -> int:
     if out.exists() and out.stat().st_size > 0 and not args.resume:
         raise ConfigError(f"--out: {out} exists; --resume continues it (skips the runs done), "
                           f"or remove it / choose another --out")
+    if k_worst:
+        from . import targets
+
+        targets.check_path(Path("recordings") / spec.name / "worst.rrd")
     done = read_done(out, spec) if args.resume else {}
     todo = [t for t in spec.tasks if t.id not in done]
     try:
@@ -785,25 +789,34 @@ def main(args) -> int:
 def record_worst(spec: Spec, lines: list[dict], order: list[str], k: int, quiet: bool) -> list[dict]:
     """Re-run the ``k`` worst runs of each controller here and write their recordings
     (``recordings/<spec>/<controller>-worst<i>-<task>.rrd``); a run is deterministic, so the
-    re-run is the same run.  A run that cannot be built (its error line says why) is skipped."""
+    re-run is the same run.  A run that cannot be built (its error line says why) is skipped
+    for the next worst; a run that failed on the way is recorded up to its fault."""
     from . import recording
     from .runner import run
 
     by_id = {t.id: t for t in spec.tasks}
     made = []
     for ctl in order:
-        for i, ln in enumerate(worst(lines, ctl, k), 1):
+        i = 0
+        for ln in worst(lines, ctl):
+            if i == k:
+                break
             task = by_id[ln["task"]]
-            path = Path("recordings") / spec.name / f"{ctl}-worst{i}-{task.id}.rrd"
+            path = Path("recordings") / spec.name / f"{ctl}-worst{i + 1}-{task.id}.rrd"
             try:
                 scn = scenarios.load(task.ref, task.set_args(), task.controller, task.seed)
                 res = run(scn, partial=True, bodies=True)
             except ConfigError as exc:
                 if not quiet:
-                    print(f"rcsmflc: {ctl} worst {i} ({task.id}): not recorded, it cannot run: "
+                    print(f"rcsmflc: {ctl}: {task.id} not recorded, it cannot run: "
                           f"{_one_line(exc)}", file=sys.stderr)
                 continue
-            recording.write([res], path)
+            i += 1
+            try:
+                recording.write([res], path)
+            except recording.RecordingError as exc:
+                print(f"rcsmflc: error: {exc} (no file written)", file=sys.stderr)
+                continue
             made.append({"controller": ctl, "rank": i, "task": task.id, "path": str(path)})
             if not quiet:
                 print(f"rcsmflc: recorded {ctl} worst {i}: {path}", file=sys.stderr)
