@@ -3,7 +3,7 @@
     python tools/bench_sweep.py [--rounds 3] [--json]
 
 The sweep: welding-step, welding-ramp-up and welding-ramp-down (15 s simulated each, tens of
-ms of wall time) x rcsmflc, pid x 40 seeded draws of the measurement noise = 240 runs.  Each
+ms of wall time) x rcsmflc, pid x 100 seeded draws of the measurement noise = 600 runs.  Each
 round runs the whole command (`rcsmflc sweep SPEC --workers N --quiet`, in this process:
 spec validation, the spawned pool's start-up, the runs, the file) with 1 worker, then with 2
 (interleaved, so a load from elsewhere on the machine hits both alike); the figures are the
@@ -32,7 +32,7 @@ scenarios = ["welding-step", "welding-ramp-up", "welding-ramp-down"]
 controllers = ["rcsmflc", "pid"]
 seeds = [0]
 [random]
-samples = 40
+samples = 100
 "welding.noise_std" = [0.0, 0.5]
 """
 
