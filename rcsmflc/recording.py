@@ -930,7 +930,7 @@ def _write_file(path: Path, title, rid, bp, results, names) -> None:
                 # active (Rerun's docs), and a viewer that made its own while loading would
                 # keep that.  Sent after the data, its building would overlap Rerun's
                 # encoding, 4-5 ms (measured): not worth a layout that may not open.
-                rec.set_sinks(rr.FileSink(tmp), default_blueprint=bp)
+                _set_sinks(rec, rr.FileSink(tmp), bp, log)
                 _log_all(rec, results, names)
                 _flush(rec, log)
                 rec.disconnect()  # closes the file: footer and manifest written
@@ -1049,6 +1049,38 @@ def _drop_bounded(holder: list) -> None:
 
 #: a flush waits in slices this long, s, looking between them for an error Rerun logged
 FLUSH_SLICE_S = 0.25
+
+
+def _set_sinks(rec: rr.RecordingStream, sink, bp, log: _RerunLog) -> None:
+    """``rec.set_sinks(sink, default_blueprint=bp)``, waited for in slices like :func:`_flush`.
+
+    The blueprint goes to the file as the sink is set; a file writer that dies on it (a full
+    disk) leaves ``set_sinks`` waiting forever on its channel (seen: 5 runs in 6 once the
+    blueprint had grown), so the call runs in a daemon thread and an error Rerun logs ends
+    the wait.  Given up on, the thread keeps the stream, so Rerun's at-exit shutdown, which
+    would wait for it too, is unregistered.
+    """
+    import threading
+
+    done = threading.Event()
+    raised: list[BaseException] = []
+
+    def call() -> None:
+        try:
+            rec.set_sinks(sink, default_blueprint=bp)
+        except BaseException as exc:  # noqa: BLE001 - handed to the waiting thread
+            raised.append(exc)
+        finally:
+            done.set()
+
+    threading.Thread(target=call, name="rcsmflc-set-sinks", daemon=True).start()
+    while not done.wait(FLUSH_SLICE_S):
+        cause = log.cause()
+        if cause is not None:
+            rr.unregister_shutdown()
+            raise RuntimeError(cause)
+    if raised:
+        raise raised[0]
 
 
 def _flush(rec: rr.RecordingStream, log: _RerunLog) -> None:
