@@ -117,6 +117,10 @@ COMPARE_LANE_M = 0.8
 VISIBLE_GROUPS = (0, 1, 2)
 #: the arena's checker colours (terrain.py's ground texture), alternating per metre of x
 TERRAIN_COLORS = np.array([[89, 102, 77, 255], [115, 128, 102, 255]], dtype=np.uint8)
+#: the 3-D view's eye and the point it looks at, in the chassis's frame, m: behind, to the
+#: left of and above the robot, so the robot and the ground under it fill the view
+EYE_FROM_CHASSIS_M = [-3.5, -3.0, 1.6]
+LOOK_FROM_CHASSIS_M = [0.5, 0.0, 0.0]
 #: half width across y of the drawn ``segments`` ground, m (at least; the physics' is
 #: ``terrain.HALF_WIDTH_M``, 5 m)
 DRAWN_HALF_WIDTH_M = 15.0
@@ -814,12 +818,15 @@ def blueprint(plant: str, compare: bool = False, first_ctl: str | None = None,
             row_shares=[2, 2, 2, 1.5, 1.5], name="plots")
         track = (f"world/rover/{first_ctl}/{chassis}" if compare and first_ctl
                  else f"world/rover/{chassis}")
-        # Tracking only: an explicit eye position or look target in the blueprint pins the
-        # eye there and the viewer (0.41, seen in headless screenshots) no longer follows.
+        # The view sits in the chassis's frame, so an eye fixed in it follows the robot: a
+        # tracking entity alone keeps Rerun's (0.41) far default eye that frames the whole
+        # terrain, and an eye position given with it stops the tracking (headless
+        # screenshots of both).
         scene = rrb.Spatial3DView(
-            origin="world", name="3-D scene",
+            origin=track, name="3-D scene", contents=["/world/**"],
             eye_controls=rrb.EyeControls3D(kind=rrb.Eye3DKind.Orbital, eye_up=[0.0, 0.0, 1.0],
-                                           tracking_entity=track),
+                                           position=EYE_FROM_CHASSIS_M,
+                                           look_target=LOOK_FROM_CHASSIS_M),
             overrides={"world/path/**" if compare else "world/path": rrb.VisibleTimeRanges(
                 timeline=TIME, start=rrb.TimeRangeBoundary.infinite(),
                 end=rrb.TimeRangeBoundary.cursor_relative())})

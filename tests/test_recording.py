@@ -313,8 +313,9 @@ def test_parameters_and_metrics_are_text_documents(rover_run):
 
 
 def test_the_default_blueprint_is_in_the_file(rover_run, weld_run, tmp_path):
-    """The file carries a blueprint store: for the rover a 3-D view of ``world`` beside
-    time-series views of speed, forces, RC internals and grade; for welding no 3-D view."""
+    """The file carries a blueprint store: for the rover a 3-D view in the chassis's frame
+    beside time-series views of speed, forces, RC internals and grade; for welding no 3-D
+    view."""
     for plant in ("rover", "welding"):
         path = tmp_path / f"{plant}.rrd"
         res = rover_run[0] if plant == "rover" else weld_run[0]
@@ -330,7 +331,7 @@ def test_the_default_blueprint_is_in_the_file(rover_run, weld_run, tmp_path):
                 origin = rb.column("ViewBlueprint:space_origin").to_pylist()[0][0]
                 views[origin] = kind
         if plant == "rover":
-            assert views["world"] == "3D"
+            assert views["world/rover/chassis"] == "3D"
             for origin in ("speed", "force", "rc/bracket", "rc/state", "grade"):
                 assert views[origin] == "TimeSeries", origin
         else:
@@ -662,13 +663,23 @@ def _blueprint_rows(path: Path) -> dict[str, dict]:
 
 
 def test_the_blueprint_tracks_the_chassis_and_shows_the_whole_run(rover_run, tmp_path):
-    """Read back from the file: the 3-D view's eye tracks the chassis, and every time-series
-    view's data range and x axis are unbounded on both sides (the whole run, no window)."""
+    """Read back from the file: the 3-D view sits in the chassis's frame (its origin) with its
+    eye a few metres behind and above it, so the eye moves with the robot; and every
+    time-series view's data range and x axis are unbounded on both sides (the whole run)."""
     path = tmp_path / "bp.rrd"
     recording.write([rover_run[0]], path)
     WRITTEN.append(path)
     rows = _blueprint_rows(path)
-    assert rows["EyeControls3D:tracking_entity"] == [["world/rover/chassis"]]
+    (eye,), = rows["EyeControls3D:position"]
+    assert 2.0 < float(np.linalg.norm(eye)) < 10.0 and eye[0] < 0 and eye[2] > 0
+    reader = RrdReader(path)
+    origins = {}
+    for chunk in reader.stream(store=reader.blueprints()[0]).to_chunks():
+        rb = chunk.to_record_batch()
+        if "ViewBlueprint:class_identifier" in rb.schema.names:
+            origins[rb.column("ViewBlueprint:space_origin").to_pylist()[0][0]] = (
+                rb.column("ViewBlueprint:class_identifier").to_pylist()[0][0])
+    assert origins["world/rover/chassis"] == "3D"
     axes = rows["TimeAxis:view_range"]
     assert len(axes) >= 8 and all(a == [{"start": None, "end": None}] for a in axes)
     whole = [r for r in rows["VisibleTimeRanges:ranges"]

@@ -6,8 +6,8 @@ Each figure is a full run of a shipped scenario (default seed, no overrides), dr
 :func:`rcsmflc.plot.run_figure` with the RC-SMFLC (robust, the default) against the tuned PI
 and, where it shows how the paper's law fails, the faithful law.  Needs the ``[plots]``
 extra (matplotlib).  The files are PNG, 1200 px wide; each is written to a temporary file
-and renamed.  A sweep summary (``sweep-*.png``) is drawn by ``rcsmflc plot --sweep`` once a
-sweep's results exist (the sweep command is issue 13).
+and renamed.  ``sweep-plant-robustness.png`` is ``rcsmflc plot --sweep`` of the shipped
+``scenarios/sweeps/plant-robustness.toml`` (210 short welding-model runs, swept first).
 """
 
 from __future__ import annotations
@@ -78,6 +78,22 @@ def main(argv=None) -> int:
         path = out / f"{stem}.png"
         plot.save(fig, path)
         plt.close(fig)
+        print(f"{path}  ({time.perf_counter() - t0:.1f} s)")
+    stem = "sweep-plant-robustness"
+    if not args.only or stem in args.only:
+        import tempfile
+
+        from rcsmflc import cli
+
+        t0 = time.perf_counter()
+        with tempfile.TemporaryDirectory() as td:
+            lines = Path(td) / "plant-robustness.jsonl"
+            spec = REPO / "scenarios" / "sweeps" / "plant-robustness.toml"
+            if cli.main(["sweep", str(spec), "--out", str(lines), "--quiet"]) != 0:
+                return 1
+            path = out / f"{stem}.png"
+            if cli.main(["plot", "--sweep", str(lines), "--out", str(path)]) != 0:
+                return 1
         print(f"{path}  ({time.perf_counter() - t0:.1f} s)")
     return 0
 
