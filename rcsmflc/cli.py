@@ -435,18 +435,7 @@ def applicable_controllers(scn) -> list[str]:
 def _compare_names(args, scn) -> list[str]:
     if args.controllers is None:
         return applicable_controllers(scn)
-    names = [n.strip() for n in args.controllers.split(",")]
-    if not all(names):
-        raise ConfigError(f"--controllers: empty name in {args.controllers!r}")
-    for n in names:
-        try:
-            controllers.get(n)
-        except ConfigError as exc:
-            raise ConfigError(str(exc).replace("controller.name", "--controllers", 1)) from None
-    dup = sorted({n for n in names if names.count(n) > 1})
-    if dup:
-        raise ConfigError(f"--controllers: {', '.join(dup)} given twice")
-    return names
+    return controllers.parse_list(args.controllers)
 
 
 def _compare(args) -> int:

@@ -154,6 +154,22 @@ def get(name: str) -> type[Controller]:
         ) from None
 
 
+def parse_list(text: str, field: str = "--controllers") -> list[str]:
+    """``"A,B,..."`` as registered controller names, each once (ConfigError naming ``field``)."""
+    names = [n.strip() for n in text.split(",")]
+    if not all(names):
+        raise ConfigError(f"{field}: empty name in {text!r}")
+    for n in names:
+        try:
+            get(n)
+        except ConfigError as exc:
+            raise ConfigError(str(exc).replace("controller.name", field, 1)) from None
+    dup = sorted({n for n in names if names.count(n) > 1})
+    if dup:
+        raise ConfigError(f"{field}: {', '.join(dup)} given twice")
+    return names
+
+
 def make(name: str, params: dict | None, dt_s: float, u_min: float, u_max: float,
          where: str = "controller", u_initial: float = 0.0) -> Controller:
     """Build controller ``name`` from a parameter mapping (validated); ``u_initial`` is the

@@ -80,8 +80,8 @@ class Hybrid:
         else:
             f_pd = self._m_kp * (v_d - v_f)
         # The feedforward (+ I_R' v^2, zero for constant wheel inertia) carries dv_d/dt, so
-        # the adaptive term sees a fixed set-point.
-        # The adaptive law sees the raw speed (it averages over its own events).
+        # the adaptive term sees a fixed set-point, and the raw speed (it averages over its
+        # own events).
         f_rc = self._adaptive_update(v, v_d, 0.0, self.saturation)
         self.f_pd_n = f_pd
         self.f_rc_n = f_rc

@@ -22,7 +22,6 @@ import json
 import math
 import os
 import sys
-import tempfile
 import uuid
 from pathlib import Path
 
@@ -81,23 +80,12 @@ def default_out(args) -> str:
 
 def check_out(path: str) -> Path:
     """Validate ``--out`` before anything runs (ConfigError naming ``--out`` if not)."""
+    from .targets import check_writable
+
     p = Path(path)
     if p.suffix.lower() not in SUFFIXES or p.name in SUFFIXES:
         raise ConfigError(f"--out: {path!r} must be a file name ending in .png or .svg")
-    if p.is_dir():
-        raise ConfigError(f"--out: {p} is a directory")
-    folder = p.parent
-    while not folder.exists() and folder != folder.parent:
-        folder = folder.parent
-    if not folder.is_dir():
-        raise ConfigError(f"--out: {folder} is not a folder")
-    try:
-        fd, probe = tempfile.mkstemp(dir=folder, prefix=f".{p.name}.", suffix=".probe")
-    except OSError as exc:
-        raise ConfigError(f"--out: cannot write in {folder}: {exc.strerror}") from None
-    os.close(fd)
-    os.unlink(probe)
-    return p
+    return check_writable(p, lambda problem: ConfigError(f"--out: {problem}"))
 
 
 def _matplotlib():
@@ -152,18 +140,7 @@ def _names(text: str | None) -> list[str]:
 
     if text is None:
         return [n for n in DEFAULT_CONTROLLERS if n in controllers.names()]
-    names = [n.strip() for n in text.split(",")]
-    if not all(names):
-        raise ConfigError(f"--controllers: empty name in {text!r}")
-    for n in names:
-        try:
-            controllers.get(n)
-        except ConfigError as exc:
-            raise ConfigError(str(exc).replace("controller.name", "--controllers", 1)) from None
-    dup = sorted({n for n in names if names.count(n) > 1})
-    if dup:
-        raise ConfigError(f"--controllers: {', '.join(dup)} given twice")
-    return names
+    return controllers.parse_list(text)
 
 
 def save(fig, out: Path) -> None:
@@ -408,7 +385,7 @@ def sweep_figure(plt, rows: list[dict], title: str = "sweep", figsize=FIGSIZE_IN
     rng = np.random.default_rng(0)  # the jitter of the points only
     pos = np.arange(1, len(names) + 1)
     top = 1.0
-    for j, n in enumerate(names):
+    for n in names:
         settled = [v for v in stats[n]["settling_s"] if v is not None]
         top = max([top] + settled)
     unsettled_y = top * 1.15

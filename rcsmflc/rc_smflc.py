@@ -374,6 +374,7 @@ class RCSMFLC(_RCBase):
             self.events += 1
             self._moved = 0.0
             return self.u
+        self.mode = -side  # eq. (46): b_hat = 1 > 0, so u rises when y is predicted below y_d
         self._since += 1
         self._peak = max(self._peak, abs(ebar))
         if self._side and side != self._side:
@@ -386,27 +387,7 @@ class RCSMFLC(_RCBase):
         elif self._side:
             progress = abs(self._sigma_prev) - abs(sigma)
             if progress > 0 and self._lag_open:
-                # the plant's lag, measured: events from a crossing until sigma turned back
-                self._lag_open = False
-                self.lag_events = max(self.lag_events * LAG_DECAY, float(self._since))
-                self._lags.append(self._since)
-                if p.lag_lead:
-                    # the lead covers at least the shortest recent lag: a disturbance only
-                    # lengthens the apparent lag, the plant's own is the lower envelope
-                    self._k = max(self._k0, float(min(self._lags)))
-                if (p.stretch_events and not moving and len(self._lags) == self._lags.maxlen
-                        and sorted(self._lags)[len(self._lags) // 2] >= p.stretch_events
-                        and self._peak_last >= CYCLE_RATIO * self._peak_same
-                        and self.stretches < p.max_stretches
-                        and self._m * self.dt_s * 2 <= MAX_EVENT_PERIOD_S):
-                    # even the shortest lag spans several events: events twice as long
-                    self._m *= 2
-                    period_s = self._m * self.dt_s
-                    self._k0 = (p.lead_s + 0.5 * period_s) / period_s
-                    self._k = max(self._k0, 0.5 * self._k)
-                    self._lags.clear()
-                    self.lag_events = max(1.0, 0.5 * self.lag_events)
-                    self.stretches += 1
+                self._measure_lag(moving)
             if progress <= 0 and p.lag_refractory and not moving \
                     and self._since <= self.lag_events:
                 d = self.delta  # the plant has not answered the crossing yet: wait
@@ -417,12 +398,10 @@ class RCSMFLC(_RCBase):
             else:
                 d = self.delta * p.expand_factor  # no progress: widen the search
                 self.expansions += 1
-            self.mode = -side
             self._place(min(max(d, self._min_width / n), (self.u_max - self.u_min) / n))
         self._sigma_prev = sigma
         self._side = side
         self._u_side[side] = self.u
-        self.mode = -side
         if p.anti_windup and saturation == self.mode:
             self.events += 1  # pushing further into a saturated actuator only winds up
             self._moved = 0.0
@@ -430,6 +409,33 @@ class RCSMFLC(_RCBase):
         target = self._shift(self.mode)
         self._moved = abs(target - self.u)
         return target
+
+    def _measure_lag(self, moving: bool) -> None:
+        """Sigma turned back after a crossing: the events since are the plant's lag.  It sets
+        the refractory period (``lag_events``), the lead (``lag_lead``) and, when long and the
+        loop cycles, the event period (``stretch_events``)."""
+        p = self.p
+        self._lag_open = False
+        self.lag_events = max(self.lag_events * LAG_DECAY, float(self._since))
+        self._lags.append(self._since)
+        if p.lag_lead:
+            # the lead covers at least the shortest recent lag: a disturbance only lengthens
+            # the apparent lag, the plant's own is the lower envelope
+            self._k = max(self._k0, float(min(self._lags)))
+        if (p.stretch_events and not moving and len(self._lags) == self._lags.maxlen
+                and sorted(self._lags)[len(self._lags) // 2] >= p.stretch_events
+                and self._peak_last >= CYCLE_RATIO * self._peak_same
+                and self.stretches < p.max_stretches
+                and self._m * self.dt_s * 2 <= MAX_EVENT_PERIOD_S):
+            # the median lag spans several events and the excursions do not decay: events
+            # too short for the plant, twice as long
+            self._m *= 2
+            period_s = self._m * self.dt_s
+            self._k0 = (p.lead_s + 0.5 * period_s) / period_s
+            self._k = max(self._k0, 0.5 * self._k)
+            self._lags.clear()
+            self.lag_events = max(1.0, 0.5 * self.lag_events)
+            self.stretches += 1
 
     def _place(self, delta: float) -> None:
         """Universe of n subsets of width ``delta`` placed ahead of u in the current mode."""

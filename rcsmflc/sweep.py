@@ -276,7 +276,8 @@ def load_spec(path: str | Path) -> Spec:
         raise ConfigError(f"random.samples: = {samples} but [random] has no ranges (give "
                           f"\"dotted.key\" = [lo, hi])")
     if ranges and samples is None:
-        raise ConfigError(f"random.samples: missing (how many draws of {_key_name('random', next(iter(ranges)))}"
+        first = _key_name("random", next(iter(ranges)))
+        raise ConfigError(f"random.samples: missing (how many draws of {first}"
                           f"{' and the others' if len(ranges) > 1 else ''})")
     for k, r in ranges.items():
         _check_dotted("random", k)
@@ -306,7 +307,7 @@ def load_spec(path: str | Path) -> Spec:
 
         rng = np.random.default_rng(np.random.SeedSequence(sweep_seed))
         cols = []
-        for k, (lo, hi) in ranges.items():
+        for lo, hi in ranges.values():
             if _int(lo) and _int(hi):  # integer ends: integers drawn, both ends included
                 cols.append([int(x) for x in rng.integers(lo, hi, size=samples, endpoint=True)])
             else:
@@ -328,7 +329,7 @@ def load_spec(path: str | Path) -> Spec:
         s_ctls = ctl_names if ctl_names is not None else [base.controller_name]
         for ri, (robot, rpath) in enumerate(zip(robots or [None], robot_paths or [None])):
             rset = [] if rpath is None else [f"rover.robot={_literal(rpath)}"]
-            for ci, ctl in enumerate(s_ctls):
+            for ctl in s_ctls:
                 context = f"{swhere} {written!r}, controller {ctl!r}" + (
                     f", robots[{ri}] {robot!r}" if robot else "")
                 try:
@@ -648,19 +649,23 @@ def _fmt(v, unit="") -> str:
     return f"{v:.4g}{unit}"
 
 
+def _settle_cell(c: dict, key: str) -> str:
+    """A settling percentile of a controller's row: an unsettled run makes the upper
+    percentiles it reaches "never"."""
+    v = c[key]
+    unsettled = c["unsettled"] > 0 and c["runs"] > c["failed"]
+    return "never" if v is None and unsettled else _fmt(v)
+
+
 def format_summary(data: dict) -> str:
     cols = ("controller", "runs", "failed", "converged", "settle med s", "settle p95 s",
             "settle max s", "unsettled", "final|e| max", "IAE med")
     rows = [cols]
     for name, c in data["controllers"].items():
-        never = c["unsettled"] > 0
-        def st(key, q):  # an unsettled run makes the upper percentiles "never"
-            v = c[key]
-            return "never" if v is None and never and c["runs"] > c["failed"] else _fmt(v)
         rows.append((name, str(c["runs"]), str(c["failed"]),
                      f"{100 * c['converged_fraction']:.1f} %",
-                     st("settling_median_s", 0.5), st("settling_p95_s", 0.95),
-                     st("settling_max_s", 1.0), str(c["unsettled"]),
+                     _settle_cell(c, "settling_median_s"), _settle_cell(c, "settling_p95_s"),
+                     _settle_cell(c, "settling_max_s"), str(c["unsettled"]),
                      _fmt(c["final_abs_error_max"]), _fmt(c["iae_median"])))
     widths = [max(len(r[i]) for r in rows) for i in range(len(cols))]
     head = (f"sweep {data['sweep']} | {data['runs']} runs, {data['failed']} failed | "

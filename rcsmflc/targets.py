@@ -57,6 +57,14 @@ def check_path(path: str | Path, default: bool = False) -> Path:
     p = Path(path)
     if not str(path).strip() or p.suffix != ".rrd" or p.name == ".rrd":
         raise fail(f"{str(path)!r} must be a file name ending in .rrd")
+    return check_writable(p, fail)
+
+
+def check_writable(p: Path, fail) -> Path:
+    """``p`` is not a directory and the nearest existing folder on its way accepts a new
+    file (probed by creating and removing a temporary file there); else ``fail(problem)``,
+    the caller's ConfigError naming its field, is raised.  Shared by every output file the
+    CLI checks before a run (recordings, plots)."""
     if p.is_dir():
         raise fail(f"{p} is a directory")
     folder = p.parent

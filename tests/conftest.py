@@ -8,6 +8,7 @@
 * ``cli`` runs :func:`rcsmflc.cli.main` in-process (fast) and returns ``(rc, stdout, stderr)``;
   ``cli_json`` runs ``rcsmflc run ... --json`` in-process and returns the parsed object.
 * ``run_cli`` runs the real command line in a subprocess (``python -m rcsmflc.cli``).
+* ``refused`` runs a command that must be refused as bad input (exit 2, one line, no file).
 * ``scenario_phases`` gives a built-in scenario's phases with their resolved start/end
   set-points (a phase without ``start`` starts at the previous phase's end, or ``y0``).
 """
@@ -124,6 +125,30 @@ def scenario_phases():
         return out
 
     return phases
+
+
+#: longest one-line error message a bad input may give, characters
+MAX_MESSAGE_CHARS = 250
+
+
+@pytest.fixture
+def refused(cli, tmp_path):
+    """``refused(argv, *words)``: ``rcsmflc ARGV`` exits 2 with one short line on stderr
+    holding every word, prints nothing on stdout and writes no recording (the default one
+    included); returns the line."""
+
+    def call(argv: list[str], *words: str) -> str:
+        rc, out, err = cli(argv)
+        lines = err.strip().splitlines()
+        assert rc == 2, f"exit {rc}: {err.strip()}"
+        assert out == "" and len(lines) == 1 and "Traceback" not in err, err
+        assert len(lines[0]) <= MAX_MESSAGE_CHARS, lines[0]
+        for w in words:
+            assert w in lines[0], f"{w!r} not in: {lines[0]}"
+        assert not (tmp_path / "recordings").exists() and not list(tmp_path.rglob("*.rrd"))
+        return lines[0]
+
+    return call
 
 
 @pytest.fixture(autouse=True)

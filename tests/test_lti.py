@@ -26,7 +26,6 @@ from rcsmflc.welding import DEN, NUM, WeldingPlant
 RERUN = Path(sys.executable).parent / "rerun"
 NS, HZ = "welding-ns-step", "welding-hz-step"
 #: a line of an error message is short (as in test_scenario.py)
-MAX_MESSAGE_CHARS = 250
 
 
 def plant(num, den, y0=0.0, u_min=-1e3, u_max=1e3, **kw) -> lti.LTIPlant:
@@ -172,7 +171,7 @@ def test_measurement_noise_is_seeded():
         obs = [p.step(1.0) for _ in range(50)]
         return [o.y for o in obs], [o.y_true for o in obs]
 
-    (a, ta), (b, tb), (c, tc) = run(3), run(3), run(4)
+    (a, ta), (b, _), (c, tc) = run(3), run(3), run(4)
     assert a == b and a != c and ta == tc
 
 
@@ -183,26 +182,6 @@ def test_a_library_users_bad_coefficients_are_refused_like_a_scenarios():
 
 
 # -- scenarios: bad input -----------------------------------------------------------------------
-@pytest.fixture
-def refused(cli, tmp_path):
-    """``refused(argv, *words)``: ``rcsmflc ARGV`` (with the default recording) exits 2 with
-    one short line on stderr holding every word, prints nothing on stdout and writes no
-    file; returns the line."""
-
-    def call(argv: list[str], *words: str) -> str:
-        rc, out, err = cli(argv)
-        lines = err.strip().splitlines()
-        assert rc == 2, f"exit {rc}: {err.strip()}"
-        assert out == "" and len(lines) == 1 and "Traceback" not in err, err
-        assert len(lines[0]) <= MAX_MESSAGE_CHARS, lines[0]
-        for w in words:
-            assert w in lines[0], f"{w!r} not in: {lines[0]}"
-        assert not (tmp_path / "recordings").exists() and not list(tmp_path.rglob("*.rrd"))
-        return lines[0]
-
-    return call
-
-
 def run_set(scenario: str, *sets: str) -> list[str]:
     return ["run", scenario, *[a for s in sets for a in ("--set", s)]]
 

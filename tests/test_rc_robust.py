@@ -124,15 +124,20 @@ def test_the_lead_of_sigma_is_what_settles_a_lagging_plant():
     assert not _summary("welding-step", no_lead + ["controller.stretch_events=0"])["converged"]
 
 
-def _delayed_welding(tmp_path, samples: int) -> str:
-    """The welding model behind a dead time of ``samples`` samples, welding-step's step."""
-    path = tmp_path / f"delay{samples}.toml"
+def _welding_variant(tmp_path, name: str, num, den) -> str:
+    """welding-step's step on the welding model with other coefficients (an lti scenario)."""
+    path = tmp_path / f"{name}.toml"
     path.write_text(
         'plant = "lti"\nphases = [{ name = "step", duration_s = 15.0, start = 50.0, end = 50.0 }]\n'
         f"[lti]\nsample_period_s = 0.01\nu_min = 0.0\nu_max = 10.0\n"
-        f"num = {[0.0] * samples + list(NUM)!r}\nden = {list(DEN)!r}\n"
+        f"num = {list(num)!r}\nden = {list(den)!r}\n"
         '[controller]\nname = "rcsmflc"\n[metrics]\nband_rel = 0.02\n')
     return str(path)
+
+
+def _delayed_welding(tmp_path, samples: int) -> str:
+    """The welding model behind a dead time of ``samples`` samples."""
+    return _welding_variant(tmp_path, f"delay{samples}", [0.0] * samples + list(NUM), DEN)
 
 
 def test_the_lag_refractory_period_settles_a_plant_with_dead_time(tmp_path):
@@ -160,11 +165,6 @@ def test_the_measured_lag_gives_a_slow_plant_the_lead_it_needs(tmp_path):
     with the default lead alone (lag_lead = false) it does not within 15 s."""
     pole = 0.99
     num = [c * (1 - pole) / (1 - 0.96) for c in NUM]  # the same DC gain
-    path = tmp_path / "slow.toml"
-    path.write_text(
-        'plant = "lti"\nphases = [{ name = "step", duration_s = 15.0, start = 50.0, end = 50.0 }]\n'
-        f"[lti]\nsample_period_s = 0.01\nu_min = 0.0\nu_max = 10.0\n"
-        f"num = {num!r}\nden = {[1.0, -(pole + 0.63), pole * 0.63]!r}\n"
-        '[controller]\nname = "rcsmflc"\n[metrics]\nband_rel = 0.02\n')
-    assert _summary(str(path))["converged"]
-    assert not _summary(str(path), ["controller.lag_lead=false"])["converged"]
+    path = _welding_variant(tmp_path, "slow", num, [1.0, -(pole + 0.63), pole * 0.63])
+    assert _summary(path)["converged"]
+    assert not _summary(path, ["controller.lag_lead=false"])["converged"]

@@ -15,25 +15,6 @@ from rcsmflc.config import ConfigError
 from rcsmflc.fuzzy import MAX_SUBSETS
 
 #: a line of an error message is short: the field, the range and the value, no 300 digits
-MAX_MESSAGE_CHARS = 250
-
-
-@pytest.fixture
-def refused(cli):
-    """``refused(argv, *words)``: ``rcsmflc ARGV --no-rrd`` exits 2 with one short line on
-    stderr containing every word; returns that line."""
-
-    def call(argv: list[str], *words: str) -> str:
-        rc, out, err = cli([*argv, "--no-rrd"])
-        lines = err.strip().splitlines()
-        assert rc == 2, f"exit {rc}: {err.strip()}"
-        assert out == "" and len(lines) == 1 and "Traceback" not in err, err
-        assert len(lines[0]) <= MAX_MESSAGE_CHARS, lines[0]
-        for w in words:
-            assert w in lines[0], f"{w!r} not in: {lines[0]}"
-        return lines[0]
-
-    return call
 
 
 def run_set(scenario: str, *sets: str) -> list[str]:

@@ -87,14 +87,16 @@ def test_local_two_workers(local_run):
         assert c["runs"] == 8 and c["failed"] == 0
         conv = sum(ln["result"]["converged"] for ln in lines if ln["controller"] == name)
         assert c["converged"] == conv and c["converged_fraction"] == conv / 8
-        iae = sorted(sum(p["iae"] for p in ln["result"]["phases"]) for ln in lines if ln["controller"] == name)
+        iae = sorted(sum(p["iae"] for p in ln["result"]["phases"])
+                     for ln in lines if ln["controller"] == name)
         assert c["iae_median"] == iae[3]  # nearest rank: the 4th of 8
     # each line is the run of `rcsmflc run` with the same settings
     from rcsmflc import scenario as scenarios
     from rcsmflc.runner import run
 
     t = tasks[5]
-    direct = run(scenarios.load(t.scenario, [f"welding.noise_std={lines[5]['overrides']['welding.noise_std']!r}"],
+    noise = lines[5]["overrides"]["welding.noise_std"]
+    direct = run(scenarios.load(t.scenario, [f"welding.noise_std={noise!r}"],
                                 t.controller, t.seed)).summary
     assert _strip({"result": direct}) == _strip({"result": lines[5]["result"]})
 
