@@ -9,10 +9,12 @@ what the law's event period trades.
     error, its first step the law's first (``initial_width_frac`` x range / ``n_subsets``),
     each next step ``growth`` times the last, spread over the period (``interpolate``);
     at the first event whose predicted error ``ebar + lead_s * d(ebar)/dt`` is not below 0
-    it jumps to u* (the exact input that holds 50 K/s, from the plant's DC gain) and holds
-    it.  Knowing u* is what RC-SMFLC has to find by its bracket search; here it is free.
-    ``growth`` and ``lead_s`` are searched over a grid per cell, so each figure is the best
-    any such search can do at that event period and first step.  The runs go through
+    drops the torch to its lower limit for ``drop_samples`` samples (to stop the rise the
+    climb has wound up) and then holds u* (the exact input that holds 50 K/s, from the
+    plant's DC gain).  Knowing u* is what RC-SMFLC has to find by its bracket search; here
+    it is free.  ``growth``, ``lead_s`` and ``drop_samples`` are searched over a grid per
+    cell, so each figure is the best any such search can do at that event period and first
+    step.  The runs go through
     :func:`rcsmflc.runner.run`, so the plant, its limits and the IAE are the real ones.
 ``law``
     RC-SMFLC itself with one parameter moved toward what the oracle needs (a shorter event
@@ -21,7 +23,8 @@ what the law's event period trades.
     (sigma = 0.02 m/s, seeds 0-3); the welding family's cells that do not converge
     (``tools/against_pi.py``).
 
-The target of issue 12 is 3 x the least-IAE PI's IAE (``tools/tune_pi.py``).
+The target of issue 12 is 3 x the least-IAE PI's IAE (``tools/tune_pi.py``).  Both parts take
+about a minute on one core (the oracle grid is 2646 runs of 15 s of plant time).
 """
 
 from __future__ import annotations
@@ -43,6 +46,7 @@ SCENARIO = "welding-step"
 #: the searched grid of the oracle: step growth per event, and the switch's lead (s)
 GROWTHS = (1.5, 2.0, 3.0, 4.0, 6.0, 8.0)
 LEADS_S = (0.0, 0.01, 0.02, 0.03, 0.05, 0.08, 0.1)
+DROPS = (0, 1, 2, 3, 4, 6, 8)
 EVENT_PERIODS_S = (0.01, 0.02, 0.04)
 #: first steps, as multiples of the law's own first step
 FIRST_STEP_MULTIPLES = (1.0, 3.5, 10.0)
@@ -57,6 +61,7 @@ class OracleParams:
     growth: float = 2.0
     lead_s: float = 0.05
     event_period_s: float = 0.04
+    drop_samples: int = 0
 
     def validate(self) -> None:
         pass
@@ -64,7 +69,8 @@ class OracleParams:
 
 @register
 class OracleSearch(Controller):
-    """Exponential reach, then the exact equilibrium input: not a controller, a bound."""
+    """Exponential reach, a drop, then the exact equilibrium input: not a controller, a
+    bound."""
 
     name = "oracle-search"
     Params = OracleParams
@@ -75,10 +81,12 @@ class OracleSearch(Controller):
         self._left, self._sum = self._m, 0.0
         self._prev = math.nan
         self._step, self._du, self._done = self.p.first_step, 0.0, False
+        self._drop = self.p.drop_samples
 
     def _update(self, y: float, y_d: float, yd_rate: float, saturation: int) -> float:
         if self._done:
-            return self.p.u_star
+            self._drop -= 1
+            return self.u_min if self._drop >= 0 else self.p.u_star
         self._sum += y - y_d
         self._left -= 1
         if self._left:
@@ -90,7 +98,8 @@ class OracleSearch(Controller):
         self.events += 1
         if ebar + self.p.lead_s * rate >= 0.0:
             self._done = True
-            return self.p.u_star
+            self._drop -= 1
+            return self.u_min if self._drop >= 0 else self.p.u_star
         target = min(self.u + self._step, self.u_max)
         self._step *= self.p.growth
         self._du = (target - self.u) / self._m
@@ -109,7 +118,7 @@ def oracle() -> str:
     first = p.initial_width_frac * (scn.welding.u_max - scn.welding.u_min) / p.n_subsets
     pi_iae = _phase([], "pid")["iae"]
     law = _phase([], "rcsmflc")
-    out = [f"### The oracle search on {SCENARIO}: best IAE over growth x lead", "",
+    out = [f"### The oracle search on {SCENARIO}: best IAE over growth x lead x drop", "",
            f"u* = {u_star:.4g} kW given; the law's first step {first:.3g} kW; "
            f"target 3 x PI = {3 * pi_iae:.3g} (PI {pi_iae:.3g}); "
            f"RC-SMFLC, shipped: {law['iae']:.3g}.", "",
@@ -123,9 +132,11 @@ def oracle() -> str:
             best = min(
                 (_phase([f"{key}u_star={u_star!r}", f"{key}first_step={k * first!r}",
                          f"{key}growth={g!r}", f"{key}lead_s={h!r}",
-                         f"{key}event_period_s={period_s!r}"], "oracle-search")["iae"], g, h)
-                for g, h in itertools.product(GROWTHS, LEADS_S))
-            row.append(f"{best[0]:.3g} (growth {best[1]:g}, lead {best[2]:g} s)")
+                         f"{key}event_period_s={period_s!r}", f"{key}drop_samples={d}"],
+                        "oracle-search")["iae"], g, h, d)
+                for g, h, d in itertools.product(GROWTHS, LEADS_S, DROPS))
+            row.append(f"{best[0]:.3g} (growth {best[1]:g}, lead {best[2]:g} s, "
+                       f"drop {best[3]})")
         out.append("| " + " | ".join(row) + " |")
     return "\n".join(out)
 
