@@ -30,18 +30,10 @@ from . import controller as controllers
 from . import scenario as scenarios
 from . import targets
 from .config import ConfigError, forget_warnings
-from .plant import PlantFault, Terminated
+from .plant import PlantFault
+from .stops import (EXIT_BROKEN_PIPE, STOP_SIGNALS, Stop, interrupted, interrupted_status,
+                    on_stop_signal)
 
-#: exit status after Ctrl-C (128 + SIGINT, as a shell reports it)
-EXIT_INTERRUPTED = 130
-#: exit status after SIGTERM (128 + SIGTERM): stopped as by Ctrl-C, but a shell, a service
-#: manager or a batch system that sent SIGTERM sees its own signal in the status
-EXIT_TERMINATED = 143
-#: exit status when stdout was closed before the output was complete (128 + SIGPIPE: what
-#: a shell reports for a command killed by SIGPIPE, e.g. ``seq 1000000 | head -1``)
-EXIT_BROKEN_PIPE = 141
-#: the signals that stop a command the way Ctrl-C does
-STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 #: progress is shown only for runs that last longer than this, s (short runs stay silent)
 PROGRESS_AFTER_S = 2.0
 #: columns of the comparison table, per phase: (JSON key, header)
@@ -139,30 +131,6 @@ def _parser() -> argparse.ArgumentParser:
     return ap
 
 
-class _Stop:
-    """What the signal handler knows: which signal stopped the command, and whether its
-    outcome is decided (the output complete), after which a signal changes nothing."""
-
-    signum: int | None = None
-    decided = False
-
-
-def _on_stop_signal(signum, frame) -> None:
-    if _Stop.decided:
-        return
-    _Stop.signum = signum
-    raise KeyboardInterrupt if signum == signal.SIGINT else Terminated
-
-
-def _interrupted_status() -> int:
-    return EXIT_TERMINATED if _Stop.signum == signal.SIGTERM else EXIT_INTERRUPTED
-
-
-def _interrupted() -> str:
-    """How the messages name the stop: ``interrupted`` (Ctrl-C) or ``terminated (SIGTERM)``."""
-    return "terminated (SIGTERM)" if _Stop.signum == signal.SIGTERM else "interrupted"
-
-
 def main(argv: list[str] | None = None) -> int:
     """Run the command line ``argv`` (default: ``sys.argv[1:]``); returns the exit status.
 
@@ -172,16 +140,16 @@ def main(argv: list[str] | None = None) -> int:
     would otherwise restore their default action, and a Ctrl-C after a complete run
     would kill the process by the signal instead of its exit status.
     """
-    _Stop.signum, _Stop.decided = None, False
+    Stop.signum, Stop.decided = None, False
     forget_warnings()
     handled = threading.current_thread() is threading.main_thread()  # signal.signal's rule
-    previous = [signal.signal(sig, _on_stop_signal) for sig in STOP_SIGNALS] if handled else []
+    previous = [signal.signal(sig, on_stop_signal) for sig in STOP_SIGNALS] if handled else []
     try:
         return _main(argv)
     except KeyboardInterrupt:  # a second signal while the first one's outcome was reported
-        return _interrupted_status()
+        return interrupted_status()
     finally:
-        _Stop.decided = True
+        Stop.decided = True
         for sig, old in zip(STOP_SIGNALS, previous):
             signal.signal(sig, signal.SIG_IGN if argv is None else old)
 
@@ -207,7 +175,7 @@ def _main(argv: list[str] | None) -> int:
             status = _run(args)
         # Decided before the last flush: what is printed is complete once written (a pipe
         # buffers it), and a reader that sees it and signals at once changes nothing.
-        _Stop.decided = True
+        Stop.decided = True
         sys.stdout.flush()
         return status
     except SystemExit as exc:  # argparse, and _write's statuses
@@ -216,8 +184,8 @@ def _main(argv: list[str] | None) -> int:
         print(f"rcsmflc: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
-        print(f"rcsmflc: {_interrupted()}", file=sys.stderr)
-        return _interrupted_status()
+        print(f"rcsmflc: {interrupted()}", file=sys.stderr)
+        return interrupted_status()
     except BrokenPipeError:  # the reader left (`| head`): nothing more to say to anyone
         _discard_stdout()
         return EXIT_BROKEN_PIPE
@@ -332,13 +300,13 @@ def _write(results, path, viewers, names=None) -> str | None:
             print(f"rcsmflc: error: {exc}{_kept(path)}", file=sys.stderr)
             raise SystemExit(1) from None
         except recording.LiveInterrupted:
-            print(f"rcsmflc: {_interrupted()} while sending to the live viewer{_kept(path)}",
+            print(f"rcsmflc: {interrupted()} while sending to the live viewer{_kept(path)}",
                   file=sys.stderr)
-            raise SystemExit(_interrupted_status()) from None
+            raise SystemExit(interrupted_status()) from None
     except KeyboardInterrupt:
-        print(f"rcsmflc: {_interrupted()} while writing the recording: no file written",
+        print(f"rcsmflc: {interrupted()} while writing the recording: no file written",
               file=sys.stderr)
-        raise SystemExit(_interrupted_status()) from None
+        raise SystemExit(interrupted_status()) from None
     return None if path is None else str(path)
 
 
@@ -402,9 +370,9 @@ def _run(args) -> int:
     if result.error is not None:
         note = (f"; recording with what ran so far: {where}" if where else "")
         if result.interrupted:
-            print(f"rcsmflc: {_interrupted()} at t = {result.summary['sim_time_s']:.3f} s{note}",
+            print(f"rcsmflc: {interrupted()} at t = {result.summary['sim_time_s']:.3f} s{note}",
                   file=sys.stderr)
-            return _interrupted_status()
+            return interrupted_status()
         print(f"rcsmflc: run failed: {result.error}{note}", file=sys.stderr)
         return 1
     if args.json:
@@ -607,9 +575,9 @@ def _compare(args) -> int:
     data = compare_data(scn0, done, results, where)
     if interrupted:
         note = f"; recording with the runs so far: {where}" if where else ""
-        print(f"rcsmflc: {_interrupted()} after {len(done)} of {len(names)} controllers{note}",
+        print(f"rcsmflc: {interrupted()} after {len(done)} of {len(names)} controllers{note}",
               file=sys.stderr)
-        return _interrupted_status()
+        return interrupted_status()
     if args.json:
         print(json.dumps(data))
     else:

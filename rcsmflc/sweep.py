@@ -51,6 +51,7 @@ from typing import Any
 from . import controller as controllers
 from . import scenario as scenarios
 from .config import ConfigError, show
+from .stops import interrupted, interrupted_status
 
 #: the most runs one spec may make (more is a typo, not a study: at ~0.5 s a rover run,
 #: 100,000 runs are ~14 h on two cores)
@@ -694,8 +695,6 @@ def default_workers() -> int:
 
 def main(args) -> int:
     """``rcsmflc sweep``: see :mod:`rcsmflc.cli` for the conventions (exit statuses)."""
-    from . import cli
-
     k_worst = parse_worst(args.rrd)
     if args.workers is not None and args.address is not None:
         raise ConfigError("--workers: not with --address (the cluster's workers run the tasks)")
@@ -746,9 +745,9 @@ def main(args) -> int:
         if progress is not None:
             progress.close()
         os.close(fd)
-        print(f"rcsmflc: sweep {cli._interrupted()} after {len(lines)} of {len(spec.tasks)} "
+        print(f"rcsmflc: sweep {interrupted()} after {len(lines)} of {len(spec.tasks)} "
               f"runs; {out} holds their lines (--resume continues)", file=sys.stderr)
-        return cli._interrupted_status()
+        return interrupted_status()
     except cf.process.BrokenProcessPool as exc:
         pool.stop()
         os.close(fd)
