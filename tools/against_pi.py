@@ -41,14 +41,16 @@ RC_LAWS = ("rcsmflc",)
 ALL = RC_LAWS + ("pid",)
 
 
-def _run(name: str, sets: list[str], controller: str, seed: int | None = None) -> dict | str:
+def run_summary(name: str, sets: list[str], controller: str, seed: int | None = None) -> dict | str:
+    """The JSON summary of one run, or the first line of why it could not run or failed."""
     try:
         return run(scenarios.load(name, sets, controller, seed)).summary
     except (PlantFault, FloatingPointError, scenarios.ConfigError) as exc:
         return str(exc).splitlines()[0]
 
 
-def _f(x, d=3) -> str:
+def fmt(x, d=3) -> str:
+    """A figure for a table: ``d`` significant digits, "-" for None."""
     return "-" if x is None else (f"{x:.{d}g}" if isinstance(x, float) else str(x))
 
 
@@ -63,10 +65,10 @@ def gap(seeds: int) -> str:
            "|---|---|---|---|---|---|---|---|---|"]
     for name in ("rover-uphill", "rover-downhill", "welding-step", "welding-ramp-up",
                  "welding-ramp-down"):
-        pi = _run(name, [], "pid")
+        pi = run_summary(name, [], "pid")
         graded = name.startswith("rover")
         for law in RC_LAWS:
-            s = _run(name, [], law)
+            s = run_summary(name, [], law)
             if isinstance(s, str) or isinstance(pi, str):
                 out.append(f"| {name} | {law} | failed: {s if isinstance(s, str) else pi} |")
                 continue
@@ -74,8 +76,8 @@ def gap(seeds: int) -> str:
             for a, b in phases:
                 out.append(
                     f"| {name} / {a['name']} | {law} | {a['iae']:.3g} | "
-                    f"{_ratio(a['iae'], b['iae'])} | {_f(a['settling_time_s'])} | "
-                    f"{_f(b['settling_time_s'])} | {a['control_tv']:.3g} | "
+                    f"{_ratio(a['iae'], b['iae'])} | {fmt(a['settling_time_s'])} | "
+                    f"{fmt(b['settling_time_s'])} | {a['control_tv']:.3g} | "
                     f"{_ratio(a['control_tv'], b['control_tv'])} | {a['final_abs_error']:.3g} |")
     out += ["", f"### Rover with speed noise sigma = 0.02 m/s, seeds 0-{seeds - 1}: worst graded phase",
             "", "| law | worst settling s | worst final \\|e\\| m/s | runs converged |",
@@ -84,7 +86,7 @@ def gap(seeds: int) -> str:
         worst_st, worst_f, conv, n = 0.0, 0.0, 0, 0
         for name in ("rover-uphill", "rover-downhill"):
             for seed in range(seeds):
-                s = _run(name, ["noise.velocity_std=0.02"], law, seed)
+                s = run_summary(name, ["noise.velocity_std=0.02"], law, seed)
                 n += 1
                 if isinstance(s, str):
                     worst_st = math.inf
@@ -98,11 +100,11 @@ def gap(seeds: int) -> str:
     out += ["", "### rover-rolling: RMS speed error after 5 s", "",
             "| seed | " + " | ".join(ALL) + " | worst ×PI |", "|---" * (len(ALL) + 2) + "|"]
     for seed in range(5):
-        vals = {law: _run("rover-rolling", [], law, seed) for law in ALL}
+        vals = {law: run_summary("rover-rolling", [], law, seed) for law in ALL}
         rms = {k: (v if isinstance(v, str) else v["rms_error_after_5s"]) for k, v in vals.items()}
         ratio = max(rms[k] / rms["pid"] for k in RC_LAWS
                     if not isinstance(rms[k], str) and not isinstance(rms["pid"], str))
-        out.append(f"| {seed} | " + " | ".join(_f(rms[k]) for k in ALL) + f" | {ratio:.2f} |")
+        out.append(f"| {seed} | " + " | ".join(fmt(rms[k]) for k in ALL) + f" | {ratio:.2f} |")
     return "\n".join(out)
 
 
@@ -149,7 +151,7 @@ def welding_family_runs(laws, sets: list[str] | None = None) -> list[tuple[str, 
         tmp = Path(td)
         for tag, num, den, u_max in welding_family_cells():
             path = _lti_file(tmp, tag, num, den, u_max)
-            out.append((tag, {law: _run(path, list(sets or []), law) for law in laws}))
+            out.append((tag, {law: run_summary(path, list(sets or []), law) for law in laws}))
     return out
 
 
@@ -176,7 +178,7 @@ def welding_family() -> str:
                 continue
             p = s["phases"][0]
             row.append(f"{'yes' if s['converged'] else '**no**'} / "
-                       f"{_f(p['settling_time_s'])} / {p['iae']:.3g}")
+                       f"{fmt(p['settling_time_s'])} / {p['iae']:.3g}")
         out.append("| " + " | ".join(row) + " |")
     return "\n".join(out)
 
@@ -188,7 +190,7 @@ def rover_family() -> str:
                f"{c} converged / worst settling s / IAE" for c in ALL) + " |",
            "|---" * (len(ALL) + 3) + "|"]
     for robot in robots:
-        probe = _run("rover-uphill", [f"rover.robot={robot}", "terrain.segments.1.length_m=10",
+        probe = run_summary("rover-uphill", [f"rover.robot={robot}", "terrain.segments.1.length_m=10",
                                       "terrain.segments.2.length_m=10"], "none")
         if isinstance(probe, str):
             raise SystemExit(f"{robot}: {probe}")
@@ -200,7 +202,7 @@ def rover_family() -> str:
                         "terrain.segments.2.length_m=40", "terrain.segments.2.grade=0"]
                 row = [robot.split("/")[-1], f"{frac:.0%}", f"{grade:+.0%}"]
                 for law in ALL:
-                    s = _run("rover-uphill", sets, law)
+                    s = run_summary("rover-uphill", sets, law)
                     if isinstance(s, str):
                         row.append(f"failed: {s[:60]}")
                         continue
@@ -208,7 +210,7 @@ def rover_family() -> str:
                     st = [p["settling_time_s"] for p in graded]
                     worst = None if any(x is None for x in st) else max(st)
                     iae = sum(p["iae"] for p in graded)
-                    row.append(f"{'yes' if s['converged'] else '**no**'} / {_f(worst)} / {iae:.3g}")
+                    row.append(f"{'yes' if s['converged'] else '**no**'} / {fmt(worst)} / {iae:.3g}")
                 out.append("| " + " | ".join(row) + " |")
     return "\n".join(out)
 

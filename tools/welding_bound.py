@@ -35,7 +35,7 @@ import math
 import sys
 from dataclasses import dataclass
 
-from against_pi import _f, _run, welding_family_failures
+from against_pi import fmt, run_summary, welding_family_failures
 
 from rcsmflc import scenario as scenarios
 from rcsmflc.controller import Controller, register
@@ -150,13 +150,13 @@ def _rover_worst(sets: list[str], seeds: int) -> tuple[float, float]:
     sigma = 0.02 m/s noise, seeds 0..seeds-1, over rover-uphill and rover-downhill."""
     ratio = settle = 0.0
     for name in ("rover-uphill", "rover-downhill"):
-        a, b = _run(name, sets, "rcsmflc"), _run(name, [], "pid")
+        a, b = run_summary(name, sets, "rcsmflc"), run_summary(name, [], "pid")
         if isinstance(a, str) or isinstance(b, str):
             return math.inf, math.inf
         ratio = max([ratio] + [pa["iae"] / pb["iae"]
                                for pa, pb in zip(a["phases"][1:], b["phases"][1:])])
         for seed in range(seeds):
-            s = _run(name, sets + ["noise.velocity_std=0.02"], "rcsmflc", seed)
+            s = run_summary(name, sets + ["noise.velocity_std=0.02"], "rcsmflc", seed)
             if isinstance(s, str):
                 return ratio, math.inf
             for ph in s["phases"][1:]:
@@ -177,7 +177,7 @@ def law(seeds: int = 4) -> str:
             ratio, settle = _rover_worst(sets, seeds)
             fails = welding_family_failures(("rcsmflc",), sets)["rcsmflc"]
             out.append(f"| {key} = {value:g}{' (shipped)' if i == 0 else ''} | "
-                       f"{w['iae']:.3g} / {_f(w['settling_time_s'])} / {w['control_tv']:.3g} | "
+                       f"{w['iae']:.3g} / {fmt(w['settling_time_s'])} / {w['control_tv']:.3g} | "
                        f"{ratio:.2f} | {settle:.3g} | {', '.join(fails) or 'none'} |")
     return "\n".join(out)
 
