@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import logging
 import math
+import operator
 from pathlib import Path
 
 import mujoco
@@ -288,13 +289,22 @@ class RoverPlant:
             raise ValueError("robot: chassis_quat must follow chassis_pos in <sensor>")
         # the chassis is the body of the imu site (the robot's first body)
         self._chassis_id = int(m.site_bodyid[m.site(_PREFIX + "imu").id])
-        # indexing a memoryview gives a float in half the time of ndarray.item
+        # indexing a memoryview gives a float in half the time of ndarray.item, and a view
+        # taken once saves the bindings' new array per attribute read (data.qvel: 0.1 us)
         self._sensors = memoryview(self.data.sensordata)
-        self._xmat = self.data.xmat
+        self._xmat = memoryview(self.data.xmat.reshape(-1))  # row-major, 9 per body
+        self._qvel = memoryview(self.data.qvel)
         self._ctrl = self.data.ctrl
-        self._up_z_index = self._chassis_id * 9 + 8  # xmat row-major: R[2,2]
+        self._rot_index = self._chassis_id * 9  # the chassis' R[0,0] in _xmat
+        self._up_z_index = self._rot_index + 8  # R[2,2]
+        # the counters of _WARNINGS, read in one call (6 us per check through data.warning[w])
+        self._warn_mv = memoryview(self.data.warning.number)
+        self._warn_pick = operator.itemgetter(*(int(w) for w, _ in _WARNINGS))
         # the robot's geoms that can touch the ground (the world's are body 0)
         self._touching = np.flatnonzero((m.geom_bodyid != 0) & ((m.geom_contype | m.geom_conaffinity) != 0))
+        # their y in a flat view of geom_xpos (3 per geom), for the edge check
+        self._geom_xpos = memoryview(self.data.geom_xpos.reshape(-1))
+        self._touching_y = [3 * int(g) + 1 for g in self._touching]
         self.pose_view = self.data.sensordata[self._adr_pos:self._adr_pos + 7]
         self.pose_view.flags.writeable = False
         self._r_over_n = self.wheel_radius_m / n
@@ -348,6 +358,8 @@ class RoverPlant:
         mujoco.mj_forward(self.model, self.data)
         self._rng = np.random.default_rng(seed)
         self._tau = 0.0
+        self._delta = 0.0
+        self._lim = self.torque_limit_nm
         self.speed_clipped = 0
         # noise is drawn in blocks: one Generator call per step would cost more than the rest
         self._noisy = self.velocity_noise_std > 0.0
@@ -383,12 +395,9 @@ class RoverPlant:
         tau = u * self._r_over_n
         if tau - tau != 0.0:  # NaN or +-inf (inf - inf is NaN): must never reach data.ctrl
             self._fault(f"input u = {u} is not finite (not applied to the motors)", before=True)
-        lim = self.torque_limit_nm
-        if delta_nm:
-            if delta_nm - delta_nm != 0.0:
-                self._fault(f"torque difference {delta_nm} is not finite (not applied to the "
-                            f"motors)", before=True)
-            lim -= abs(delta_nm)
+        if delta_nm != self._delta:  # the heading loop acts every few steps (NaN: always)
+            self._set_difference(delta_nm)
+        lim = self._lim
         if tau > lim:
             tau = lim
             self.speed_clipped = 1
@@ -433,6 +442,14 @@ class RoverPlant:
         obs.y = v
         return obs
 
+    def _set_difference(self, delta_nm: float) -> None:
+        """Take the heading loop's new torque difference: the speed share's limit."""
+        if delta_nm - delta_nm != 0.0:
+            self._fault(f"torque difference {delta_nm} is not finite (not applied to the "
+                        f"motors)", before=True)
+        self._delta = delta_nm
+        self._lim = self.torque_limit_nm - abs(delta_nm) if delta_nm else self.torque_limit_nm
+
     # -- cheap truth for the runner ------------------------------------------------------
 
     @property
@@ -454,18 +471,17 @@ class RoverPlant:
     def heading_rad(self) -> float:
         """Yaw of the chassis x axis about the world z axis, rad (0 = along the path, +x)."""
         x = self._xmat
-        b = self._chassis_id * 9
-        return math.atan2(x.item(b + 3), x.item(b))
+        b = self._rot_index
+        return math.atan2(x[b + 3], x[b])
 
     def yaw_rate_rad_s(self) -> float:
         """Angular velocity of the chassis about the world z axis, rad/s (the heading's rate
         while pitch and roll hold)."""
         x = self._xmat
-        b = self._chassis_id * 9
-        w = self.data.qvel
+        b = self._rot_index
+        w = self._qvel
         d = self._root_dof + 3  # a free joint's angular velocity is in the body frame
-        return x.item(b + 6) * w.item(d) + x.item(b + 7) * w.item(d + 1) \
-            + x.item(b + 8) * w.item(d + 2)
+        return x[b + 6] * w[d] + x[b + 7] * w[d + 1] + x[b + 8] * w[d + 2]
 
     @property
     def time_s(self) -> float:
@@ -480,10 +496,9 @@ class RoverPlant:
     def roll_pitch_rad(self) -> tuple[float, float]:
         """Chassis roll (left side up +) and pitch (nose up +) now, rad."""
         x = self._xmat
-        b = self._chassis_id * 9
+        b = self._rot_index
         # body x axis = column 0 of R: its z component R[2,0] is sin(pitch)
-        return (math.atan2(x.item(b + 7), x.item(b + 8)),
-                math.asin(max(-1.0, min(1.0, x.item(b + 6)))))
+        return (math.atan2(x[b + 7], x[b + 8]), math.asin(max(-1.0, min(1.0, x[b + 6]))))
 
     def grade_under_robot(self) -> float:
         """Profile grade at the chassis x (the ground truth the controller does not see)."""
@@ -543,8 +558,8 @@ class RoverPlant:
             return 0.0
         return float(self._rng.normal(0.0, self.velocity_noise_std))
 
-    def _warning_counts(self) -> list[int]:
-        return [int(self.data.warning[w].number) for w, _ in _WARNINGS]
+    def _warning_counts(self) -> tuple[int, ...]:
+        return self._warn_pick(self._warn_mv)
 
     def _warning_cause(self) -> str:
         counts = self._warning_counts()
@@ -565,13 +580,16 @@ class RoverPlant:
             self._fault(self._warning_cause())
         # any ground-touching geom (a wheel) past the edge, checked before the tilt: off the
         # edge a robot tips over, and its chassis may still be over the ground when it does
-        ys = self.data.geom_xpos[self._touching, 1]
-        out = int(np.argmax(np.abs(ys)))
-        if abs(ys[out]) > self.half_width_m:
-            x, y = self.data.geom_xpos[self._touching[out], :2]
+        xp = self._geom_xpos
+        far = [abs(xp[i]) for i in self._touching_y]
+        top = max(far)
+        # a NaN among them is an invalid state, not a robot off the edge: MuJoCo's warnings
+        # and the speed check report it
+        if top > self.half_width_m and not math.isnan(sum(far)):
+            x, y = self.data.geom_xpos[self._touching[far.index(top)], :2]
             self._fault(f"left the terrain at x = {x:.2f} m, y = {y:.2f} m (the ground is "
                         f"{2.0 * self.half_width_m:g} m wide: terrain.width_m)")
-        up_z = self._xmat.item(self._up_z_index)
+        up_z = self._xmat[self._up_z_index]
         if up_z < FLIP_UP_Z:
             self._fault(f"robot flipped (chassis up-axis z = {up_z:.2f} < {FLIP_UP_Z})")
 
