@@ -366,6 +366,7 @@ class RoverPlant:
         self._noise = np.zeros(_NOISE_BLOCK)
         self._noise_i = _NOISE_BLOCK
         self.steps = 0
+        self._check_at = _CHECK_EVERY
         self._warn_counts = self._warning_counts()
         v = self._sensors[self._adr_v]
         # one Observation, updated in place by step(): an allocation per physics step costs
@@ -425,9 +426,10 @@ class RoverPlant:
         self.steps = k = self.steps + 1
         sensors = self._sensors
         v = sensors[self._adr_v]
-        if not -RUNAWAY_SPEED_MPS < v < RUNAWAY_SPEED_MPS:  # also False for NaN
+        if not abs(v) < RUNAWAY_SPEED_MPS:  # also False for NaN
             self._fault(f"forward speed is {v:.4g} m/s; {self._warning_cause()}")
-        if k % _CHECK_EVERY == 0:
+        if k == self._check_at:
+            self._check_at = k + _CHECK_EVERY
             self.check_state()
         obs = self._obs
         obs.y_true = v
