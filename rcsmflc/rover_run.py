@@ -216,6 +216,10 @@ def run_rover(scn: Scenario, progress=None, *, partial: bool = False,
         h_update, lateral, yaw, yaw_rate = (heading.update, plant.lateral_m, plant.heading_rad,
                                             plant.yaw_rate_rad_s)
     pose_view = plant.pose_view
+    # the next steps at which the heading loop acts (-1: never) and a pose is sampled: one
+    # comparison per step each, not a modulo
+    h_next = 0 if heading is not None else -1
+    pose_next = 0
     # bound once: this loop runs once per physics step
     add, last_events = rec.rows.append, rec.last_events
     add_pose, add_body_p, add_body_q = pose_p.add, body_p.add, body_q.add
@@ -229,7 +233,8 @@ def run_rover(scn: Scenario, progress=None, *, partial: bool = False,
                     u = update(y, a_ramp * t, a_ramp)
                 else:
                     u = update(y, v_target, 0.0)
-                if h_add is not None and k % h_every == 0:
+                if k == h_next:
+                    h_next += h_every
                     lat, psi, r = lateral(), yaw(), yaw_rate()
                     delta = h_update(lat, psi, r, y)
                     h_add((r, r, delta, heading.r_d, rate.f_pd_n, rate.f_rc_n, lat, psi, k))
@@ -242,7 +247,8 @@ def run_rover(scn: Scenario, progress=None, *, partial: bool = False,
                 add((y, obs.y_true, u, hyb.f_pd_n, hyb.f_rc_n, x))
                 if ctl.events != last_events:
                     last_events = rec.snap(k)
-                if k % pose_every == 0:
+                if k == pose_next:
+                    pose_next += pose_every
                     pose_k.append(k)
                     add_pose(pose_view)
                     if bodies:  # only at the pose rate: the per-step path stays as lean as before
