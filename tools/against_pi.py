@@ -1,6 +1,6 @@
 """The RC-SMFLC laws against the tuned PI: the gap on the nominal plants, and plant families.
 
-    python tools/against_pi.py [--part gap|welding-family|rover-family|all] [--seeds N]
+    python tools/against_pi.py [--part gap|welding-family|ramp-family|rover-family|all] [--seeds N]
 
 Prints Markdown tables (the ones in ``docs/results.md``), every figure from a full run through
 :func:`rcsmflc.runner.run` with the shipped settings: the RC-SMFLC laws with their defaults,
@@ -17,6 +17,10 @@ row.
     0.90 / 0.96 / 0.99 (DC gain kept), a pure delay of 0 / 3 / 10 samples; the set-point step
     of welding-step.  Where the gain is below 1 the torch limit is widened to three times the
     power the step needs (the nominal 10 kW could not reach it): said in the table.
+``ramp-family``
+    the same plants on welding-ramp-up's and welding-ramp-down's set-points: does each law
+    track the ramp (SPEC §5: final |e| of the ramp within 1 % of its span) and settle the
+    hold after it.
 ``rover-family``
     payloads 0 / 50 / 100 % of the robot's mass (unknown to both laws: the PI keeps the
     nominal m_eff), the shipped robots, grades +15 % and -15 % after the flat.
@@ -108,16 +112,18 @@ def gap(seeds: int) -> str:
     return "\n".join(out)
 
 
-def _lti_file(tmp: Path, tag: str, num, den, u_max: float) -> str:
-    """welding-step's step, band and PI gains behind ``plant = "lti"`` with other
-    coefficients (a scenario is data: written as a file, run like any other)."""
-    ws = scenarios.load("welding-step")
+def _lti_file(tmp: Path, tag: str, num, den, u_max: float, base: str = "welding-step") -> str:
+    """``base``'s set-points, start, band and PI gains (a welding scenario) behind
+    ``plant = "lti"`` with other coefficients (a scenario is data: written as a file, run
+    like any other)."""
+    ws = scenarios.load(base)
     pid = ws.controller_params("pid")
     phases = ", ".join(f'{{ name = "{ph.name}", duration_s = {ph.duration_s!r}, '
-                       f'start = {ph.start!r}, end = {ph.end!r} }}' for ph in ws.phases)
+                       + ("" if ph.start is None else f"start = {ph.start!r}, ")
+                       + f"end = {ph.end!r} }}" for ph in ws.phases)
     text = (f'description = "welding family: {tag}"\nplant = "lti"\n'
             f"phases = [{phases}]\n\n[lti]\nsample_period_s = {ws.welding.sample_period_s!r}\n"
-            f"u_min = 0.0\nu_max = {u_max!r}\ny0 = 0.0\nnum = {list(num)!r}\n"
+            f"u_min = 0.0\nu_max = {u_max!r}\ny0 = {ws.welding.y0!r}\nnum = {list(num)!r}\n"
             f"den = {list(den)!r}\n\n[controller]\nname = \"rcsmflc\"\n\n[controller.pid]\n"
             + "".join(f"{k} = {v!r}\n" for k, v in pid.items())
             + f"\n[metrics]\nband_rel = {ws.metrics.band_rel!r}\n")
@@ -144,13 +150,15 @@ def welding_family_cells() -> list[tuple[str, list, tuple, float]]:
     return cells
 
 
-def welding_family_runs(laws, sets: list[str] | None = None) -> list[tuple[str, dict]]:
-    """Each family plant run with each law: ``[(label, {law: summary or error line})]``."""
+def welding_family_runs(laws, sets: list[str] | None = None,
+                        base: str = "welding-step") -> list[tuple[str, dict]]:
+    """Each family plant run with each law on ``base``'s set-points:
+    ``[(label, {law: summary or error line})]``."""
     out = []
     with tempfile.TemporaryDirectory() as td:
         tmp = Path(td)
         for tag, num, den, u_max in welding_family_cells():
-            path = _lti_file(tmp, tag, num, den, u_max)
+            path = _lti_file(tmp, tag, num, den, u_max, base)
             out.append((tag, {law: run_summary(path, list(sets or []), law) for law in laws}))
     return out
 
@@ -183,6 +191,35 @@ def welding_family() -> str:
     return "\n".join(out)
 
 
+
+def ramp_family() -> str:
+    """The welding family on the two ramp scenarios: SPEC §5's tracking criterion per plant."""
+    out = []
+    for base in ("welding-ramp-up", "welding-ramp-down"):
+        ws = scenarios.load(base)
+        ramp = next(ph for ph in ws.phases if ph.start is not None and ph.start != ph.end)
+        span = abs(ramp.end - ramp.start)
+        out += [f"### Welding family on {base} (ramp {ramp.start:g} -> {ramp.end:g} K/s in "
+                f"{ramp.duration_s:g} s, then hold; final |e| of the ramp as % of its span)", "",
+                "| plant | " + " | ".join(f"{c} converged / ramp final \\|e\\| % / ramp IAE"
+                                        for c in ALL) + " |",
+                "|---" * (len(ALL) + 1) + "|"]
+        for tag, runs in welding_family_runs(ALL, base=base):
+            row = [tag]
+            for law in ALL:
+                s = runs[law]
+                if isinstance(s, str):
+                    row.append(f"failed: {s}")
+                    continue
+                p = next(q for q in s["phases"] if q["name"] == ramp.name)
+                pct = 100.0 * p["final_abs_error"] / span
+                row.append(f"{'yes' if s['converged'] else '**no**'} / "
+                           f"{'**' if pct > 1.0 else ''}{pct:.2g}{'**' if pct > 1.0 else ''}"
+                           f" / {p['iae']:.3g}")
+            out.append("| " + " | ".join(row) + " |")
+        out.append("")
+    return "\n".join(out).rstrip()
+
 def rover_family() -> str:
     robots = ("models/rover.xml", "models/rover.urdf", "models/diffbot.urdf")
     out = ["### Rover family (flat 30 m, then the grade for 60 m, then flat 40 m; ±0.05 m/s band)",
@@ -190,8 +227,9 @@ def rover_family() -> str:
                f"{c} converged / worst settling s / IAE" for c in ALL) + " |",
            "|---" * (len(ALL) + 3) + "|"]
     for robot in robots:
-        probe = run_summary("rover-uphill", [f"rover.robot={robot}", "terrain.segments.1.length_m=10",
-                                      "terrain.segments.2.length_m=10"], "none")
+        probe = run_summary("rover-uphill", [f"rover.robot={robot}",
+                                             "terrain.segments.1.length_m=10",
+                                             "terrain.segments.2.length_m=10"], "none")
         if isinstance(probe, str):
             raise SystemExit(f"{robot}: {probe}")
         m = probe["mass_kg"]
@@ -218,11 +256,11 @@ def rover_family() -> str:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--part", default="all",
-                    choices=("gap", "welding-family", "rover-family", "all"))
+                    choices=("gap", "welding-family", "ramp-family", "rover-family", "all"))
     ap.add_argument("--seeds", type=int, default=10)
     a = ap.parse_args(argv)
     parts = {"gap": lambda: gap(a.seeds), "welding-family": welding_family,
-             "rover-family": rover_family}
+             "ramp-family": ramp_family, "rover-family": rover_family}
     for name, fn in parts.items():
         if a.part in (name, "all"):
             print(fn(), end="\n\n", flush=True)
