@@ -57,6 +57,12 @@ error instead of the present one.  Each remedy is a named parameter of :class:`R
     sample, as the design asks, instead of in steps the inner loop reacts to);
 ``anti_windup``
     while the actuator is saturated in the current direction, u is held, not pushed on;
+``ramp_drift``
+    on a moving set-point the input that holds it moves too (a ramp in y_d asks for a ramp
+    in u), which a search for one fixed u* can only chase: after the first crossing, u and
+    its universe move on by a learnt drift per event, the average of the law's own moves
+    (an exponential mean, this the weight of the newest move), so the search works on what
+    is left; off (the drift forgotten) while the set-point holds;
 ``min_delta_frac``
     the floor of delta as a fraction of the actuator range: the settled law dithers by this
     much (its control total variation), the search starts from it.
@@ -122,7 +128,7 @@ class RCParams:
         ``initial_width_frac`` of the actuator range around the initial output (robust law).
     event_period_s, lead_s, noise_sigmas, expand_factor, landing, bracket_margin,
     lag_refractory, lag_lead, stretch_events, max_stretches, interpolate, anti_windup,
-    min_delta_frac :
+    ramp_drift, min_delta_frac :
         The robust law's remedies (see the module docstring).
     initial_width_frac : float
         The robust law's first universe, as a fraction of the actuator range.
@@ -147,6 +153,7 @@ class RCParams:
     max_stretches: int = 1
     interpolate: bool = True
     anti_windup: bool = True
+    ramp_drift: float = 0.02
     initial_width_frac: float = 0.1
     min_delta_frac: float = 1e-6
 
@@ -174,6 +181,10 @@ class RCParams:
         # 0.5 shipped; 1e308 made the narrowed universe inf - inf = NaN wide
         require(0 <= self.bracket_margin <= MAX_BRACKET_MARGIN, "bracket_margin",
                 f"must be in [0, {MAX_BRACKET_MARGIN:g}], got {show(self.bracket_margin)}")
+        # 0.02 shipped; the nominal ramps limit-cycle from about 0.06 (drift and search then
+        # two integrators in one loop)
+        require(0 <= self.ramp_drift <= 1, "ramp_drift",
+                f"must be in [0, 1] (0 = off), got {show(self.ramp_drift)}")
         require(0 < self.initial_width_frac <= 1, "initial_width_frac", "must be in (0, 1]")
         require(0 < self.min_delta_frac < 1, "min_delta_frac", "must be in (0, 1)")
 
@@ -287,6 +298,8 @@ class RCSMFLC(_RCBase):
        would land it on 0; sigma not shrinking widens the search by ``expand_factor``, unless
        the plant has not yet answered the last crossing (``lag_refractory``);
     5. the rule base (eq. 45) moves u by one subset of the universe placed ahead of u.
+    6. on a moving set-point, once it has crossed, the target moves on by the drift learnt
+       from the law's own moves (``ramp_drift``).
 
     ``events`` counts the events, ``crossings`` the crossings of sigma = 0, ``expansions``
     the search's widenings, ``stretches`` the doublings of the event period; ``lag_events`` is
@@ -312,6 +325,7 @@ class RCSMFLC(_RCBase):
         self._e_last = math.nan
         self._left = self._m
         self._du = 0.0
+        self._drift = 0.0
         self._ebar_prev = math.nan
         self._sem_prev = 0.0
         self._side = 0
@@ -355,6 +369,10 @@ class RCSMFLC(_RCBase):
         self._moving = False
         self._limit(self.u + self._du)  # the ramp's end: exactly the last event's value
         target = self._event(ebar, sem, moving, saturation)
+        if moving and self.p.ramp_drift and self.crossings:
+            target = self._follow(target)
+        else:
+            self._drift = 0.0
         # a stretch in this event (``_measure_lag``) makes the next period, and its mean, longer
         m = self._left = self._m
         self._du = (target - self.u) / m if self.p.interpolate and m > 1 else 0.0
@@ -418,6 +436,19 @@ class RCSMFLC(_RCBase):
         target = self._shift(self.mode)
         self._moved = abs(target - self.u)
         return target
+
+    def _follow(self, target: float) -> float:
+        """``ramp_drift``: the event's target, its universe and the bracket's ends moved on
+        by the drift learnt so far; the drift then learns this event's whole move."""
+        d = self._drift
+        if d:
+            self.universe_lo += d
+            self.universe_hi += d
+            self._u_side[1] += d
+            self._u_side[-1] += d
+        out = min(max(target + d, self.u_min), self.u_max)
+        self._drift = d + self.p.ramp_drift * (out - self.u - d)
+        return out
 
     def _measure_lag(self, moving: bool) -> None:
         """Sigma turned back after a crossing: the events since are the plant's lag.  It sets

@@ -56,12 +56,27 @@ def test_welding_step_settles_within_3_s_at_a_lower_control_tv_than_the_pi():
 
 @pytest.mark.parametrize("scenario", ["welding-ramp-up", "welding-ramp-down"])
 def test_welding_ramps_end_within_1_percent_and_each_hold_settles(scenario):
-    """Each phase of the welding ramps ends within 1 % of the 80 K/s span (measured 0.52 % at
-    worst, on the ramps themselves), and the hold after each ramp settles."""
+    """Each phase of the welding ramps ends within 1 % of the 80 K/s span (measured 0.11 % at
+    worst, on the ramp-up itself), and the hold after each ramp settles."""
     for p in _summary(scenario)["phases"]:
         assert p["final_abs_error"] <= 0.01 * 80.0, p["name"]
         if p["name"] == "hold":
             assert p["settling_time_s"] is not None
+
+
+@pytest.mark.parametrize("scenario,ramp", [("welding-ramp-up", "ramp-up"),
+                                           ("welding-ramp-down", "ramp-down")])
+def test_the_learnt_drift_is_what_keeps_a_ramp_close(scenario, ramp):
+    """A ramp in the set-point asks for a ramp in the input: with the drift learnt from the
+    law's own moves (ramp_drift) each ramp ends within 0.2 % of the 80 K/s span (measured
+    0.11 % up, 0.04 % down); searching for a fixed u* without it, beyond 0.4 % (0.52 %,
+    0.44 %)."""
+    def final(sets):
+        p = next(q for q in _summary(scenario, sets)["phases"] if q["name"] == ramp)
+        return p["final_abs_error"] / 80.0
+
+    assert final([]) <= 0.002
+    assert final(["controller.ramp_drift=0"]) > 0.004
 
 
 # -- each remedy matters -----------------------------------------------------------------------

@@ -43,6 +43,7 @@ ABLATIONS = {
     "stretch off (stretch_events -> 0)": ["controller.stretch_events=0"],
     "interpolate off": ["controller.interpolate=false"],
     "anti_windup off": ["controller.anti_windup=false"],
+    "ramp_drift off": ["controller.ramp_drift=0"],
     "min_delta_frac -> 1e-4": ["controller.min_delta_frac=1e-4"],
 }
 
