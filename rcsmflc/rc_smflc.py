@@ -278,6 +278,9 @@ CYCLE_RATIO = 0.5
 NEW_EXCURSION_RATIO = 2.0
 #: the lead follows the shortest of this many last lag measurements
 LAG_WINDOW = 5
+#: a predicted error below this fraction of |y_d| is rounding, not information: a plant
+#: started at rest on its set-point reads 1e-14 off it, and a move then kicked it
+ROUNDING_REL = 1e-12
 
 
 @register
@@ -368,7 +371,7 @@ class RCSMFLC(_RCBase):
         self._sum = self._sq = 0.0
         self._moving = False
         self._limit(self.u + self._du)  # the ramp's end: exactly the last event's value
-        target = self._event(ebar, sem, moving, saturation)
+        target = self._event(ebar, sem, moving, saturation, abs(y_d))
         if moving and self.p.ramp_drift and self.crossings:
             target = self._follow(target)
         else:
@@ -378,7 +381,8 @@ class RCSMFLC(_RCBase):
         self._du = (target - self.u) / m if self.p.interpolate and m > 1 else 0.0
         return self._limit(self.u + self._du if self._du else target)
 
-    def _event(self, ebar: float, sem: float, moving: bool, saturation: int) -> float:
+    def _event(self, ebar: float, sem: float, moving: bool, saturation: int,
+               y_d_abs: float) -> float:
         """One event (steps 1-5 of the class docstring); returns the new target of u."""
         p = self.p
         n = p.n_subsets
@@ -391,7 +395,7 @@ class RCSMFLC(_RCBase):
             sigma = ebar + k * (ebar - prev)
             sem_s = math.hypot((1.0 + k) * sem, k * sem_prev)
         self.sigma = sigma
-        thr = p.noise_sigmas * sem_s
+        thr = max(p.noise_sigmas * sem_s, ROUNDING_REL * y_d_abs)
         side = 1 if sigma > thr else (-1 if sigma < -thr else 0)
         if not side:  # no measurable prediction: no information, no move
             self.events += 1

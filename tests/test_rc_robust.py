@@ -79,6 +79,15 @@ def test_the_learnt_drift_is_what_keeps_a_ramp_close(scenario, ramp):
     assert final(["controller.ramp_drift=0"]) > 0.004
 
 
+
+def test_a_plant_at_rest_on_its_set_point_is_left_alone():
+    """welding-ramp-down starts the plant at rest at 80 K/s, its set-point: its first output
+    reads 1e-14 above it (rounding), which is no information, so the preheat stays within
+    1e-9 K/s (a move on it had rung the plant by 4.3 K/s)."""
+    pre = _summary("welding-ramp-down")["phases"][0]
+    assert pre["name"] == "preheat"
+    assert pre["max_abs_error"] < 1e-9
+
 # -- each remedy matters -----------------------------------------------------------------------
 def test_interpolation_lowers_the_control_tv(uphill):
     """Spreading each event's step over its samples (interpolate) lowers each grade's control
