@@ -173,23 +173,26 @@ def welding_family_failures(laws, sets: list[str] | None = None) -> dict[str, li
     return fails
 
 
+def _converged(s: dict) -> str:
+    return "yes" if s["converged"] else "**no**"
+
+
+def _family_rows(runs_by_plant, cell) -> list[str]:
+    """Table rows: per plant, each law's ``cell(summary)``, or why it could not run."""
+    return ["| " + " | ".join([tag] + [f"failed: {s}" if isinstance(s, str) else cell(s)
+                                       for s in (runs[law] for law in ALL)]) + " |"
+            for tag, runs in runs_by_plant]
+
+
 def welding_family() -> str:
+    def cell(s: dict) -> str:
+        p = s["phases"][0]
+        return f"{_converged(s)} / {fmt(p['settling_time_s'])} / {p['iae']:.3g}"
+
     out = ["### Welding family (step 0 -> 50 K/s, 15 s; converged = settled in ±2 %)", "",
            "| plant | " + " | ".join(f"{c} converged / settling s / IAE" for c in ALL) + " |",
            "|---" * (len(ALL) + 1) + "|"]
-    for tag, runs in welding_family_runs(ALL):
-        row = [tag]
-        for law in ALL:
-            s = runs[law]
-            if isinstance(s, str):
-                row.append(f"failed: {s}")
-                continue
-            p = s["phases"][0]
-            row.append(f"{'yes' if s['converged'] else '**no**'} / "
-                       f"{fmt(p['settling_time_s'])} / {p['iae']:.3g}")
-        out.append("| " + " | ".join(row) + " |")
-    return "\n".join(out)
-
+    return "\n".join(out + _family_rows(welding_family_runs(ALL), cell))
 
 
 def ramp_family() -> str:
@@ -199,26 +202,21 @@ def ramp_family() -> str:
         ws = scenarios.load(base)
         ramp = next(ph for ph in ws.phases if ph.start is not None and ph.start != ph.end)
         span = abs(ramp.end - ramp.start)
+
+        def cell(s: dict, ramp=ramp, span=span) -> str:
+            p = next(q for q in s["phases"] if q["name"] == ramp.name)
+            pct = 100.0 * p["final_abs_error"] / span
+            mark = "**" if pct > 1.0 else ""
+            return f"{_converged(s)} / {mark}{pct:.2g}{mark} / {p['iae']:.3g}"
+
         out += [f"### Welding family on {base} (ramp {ramp.start:g} -> {ramp.end:g} K/s in "
                 f"{ramp.duration_s:g} s, then hold; final |e| of the ramp as % of its span)", "",
                 "| plant | " + " | ".join(f"{c} converged / ramp final \\|e\\| % / ramp IAE"
                                         for c in ALL) + " |",
                 "|---" * (len(ALL) + 1) + "|"]
-        for tag, runs in welding_family_runs(ALL, base=base):
-            row = [tag]
-            for law in ALL:
-                s = runs[law]
-                if isinstance(s, str):
-                    row.append(f"failed: {s}")
-                    continue
-                p = next(q for q in s["phases"] if q["name"] == ramp.name)
-                pct = 100.0 * p["final_abs_error"] / span
-                row.append(f"{'yes' if s['converged'] else '**no**'} / "
-                           f"{'**' if pct > 1.0 else ''}{pct:.2g}{'**' if pct > 1.0 else ''}"
-                           f" / {p['iae']:.3g}")
-            out.append("| " + " | ".join(row) + " |")
-        out.append("")
+        out += _family_rows(welding_family_runs(ALL, base=base), cell) + [""]
     return "\n".join(out).rstrip()
+
 
 def rover_family() -> str:
     robots = ("models/rover.xml", "models/rover.urdf", "models/diffbot.urdf")
