@@ -63,6 +63,11 @@ error instead of the present one.  Each remedy is a named parameter of :class:`R
     its universe move on by a learnt drift per event, the average of the law's own moves
     (an exponential mean, this the weight of the newest move), so the search works on what
     is left; off (the drift forgotten) while the set-point holds;
+``ramp_first_frac``
+    a set-point that starts to move while the law has not yet moved asks for u to follow at
+    the ramp's rate, not for a step (the error starts at 0): the first universe is this
+    fraction as wide, so its first step too; the exponential search widens it if the error
+    keeps growing;
 ``min_delta_frac``
     the floor of delta as a fraction of the actuator range: the settled law dithers by this
     much (its control total variation), the search starts from it.
@@ -128,7 +133,7 @@ class RCParams:
         ``initial_width_frac`` of the actuator range around the initial output (robust law).
     event_period_s, lead_s, noise_sigmas, expand_factor, landing, bracket_margin,
     lag_refractory, lag_lead, stretch_events, max_stretches, interpolate, anti_windup,
-    ramp_drift, min_delta_frac :
+    ramp_drift, ramp_first_frac, min_delta_frac :
         The robust law's remedies (see the module docstring).
     initial_width_frac : float
         The robust law's first universe, as a fraction of the actuator range.
@@ -154,6 +159,7 @@ class RCParams:
     interpolate: bool = True
     anti_windup: bool = True
     ramp_drift: float = 0.02
+    ramp_first_frac: float = 0.25
     initial_width_frac: float = 0.1
     min_delta_frac: float = 1e-6
 
@@ -185,6 +191,8 @@ class RCParams:
         # two integrators in one loop)
         require(0 <= self.ramp_drift <= 1, "ramp_drift",
                 f"must be in [0, 1] (0 = off), got {show(self.ramp_drift)}")
+        require(0 < self.ramp_first_frac <= 1, "ramp_first_frac",
+                f"must be in (0, 1] (1 = off), got {show(self.ramp_first_frac)}")
         require(0 < self.initial_width_frac <= 1, "initial_width_frac", "must be in (0, 1]")
         require(0 < self.min_delta_frac < 1, "min_delta_frac", "must be in (0, 1)")
 
@@ -329,6 +337,7 @@ class RCSMFLC(_RCBase):
         self._left = self._m
         self._du = 0.0
         self._drift = 0.0
+        self._cold = True  # the law has not moved yet (ramp_first_frac)
         self._ebar_prev = math.nan
         self._sem_prev = 0.0
         self._side = 0
@@ -388,6 +397,11 @@ class RCSMFLC(_RCBase):
         n = p.n_subsets
         prev, self._ebar_prev = self._ebar_prev, ebar
         sem_prev, self._sem_prev = self._sem_prev, sem
+        if self._cold and moving:
+            # a ramp from rest: its first step as small as the rate it asks for (not a step's)
+            self._cold = False
+            width = p.ramp_first_frac * (self.universe_hi - self.universe_lo)
+            self._set_universe(*self._fit(self.u - 0.5 * width, self.u + 0.5 * width))
         if prev != prev:  # first event: no rate yet
             sigma, sem_s = ebar, sem
         else:
@@ -439,6 +453,7 @@ class RCSMFLC(_RCBase):
             return self.u
         target = self._shift(self.mode)
         self._moved = abs(target - self.u)
+        self._cold = False
         return target
 
     def _follow(self, target: float) -> float:

@@ -56,7 +56,7 @@ def test_welding_step_settles_within_3_s_at_a_lower_control_tv_than_the_pi():
 
 @pytest.mark.parametrize("scenario", ["welding-ramp-up", "welding-ramp-down"])
 def test_welding_ramps_end_within_1_percent_and_each_hold_settles(scenario):
-    """Each phase of the welding ramps ends within 1 % of the 80 K/s span (measured 0.11 % at
+    """Each phase of the welding ramps ends within 1 % of the 80 K/s span (measured 0.06 % at
     worst, on the ramp-up itself), and the hold after each ramp settles."""
     for p in _summary(scenario)["phases"]:
         assert p["final_abs_error"] <= 0.01 * 80.0, p["name"]
@@ -69,8 +69,8 @@ def test_welding_ramps_end_within_1_percent_and_each_hold_settles(scenario):
 def test_the_learnt_drift_is_what_keeps_a_ramp_close(scenario, ramp):
     """A ramp in the set-point asks for a ramp in the input: with the drift learnt from the
     law's own moves (ramp_drift) each ramp ends within 0.2 % of the 80 K/s span (measured
-    0.11 % up, 0.04 % down); searching for a fixed u* without it, beyond 0.4 % (0.52 %,
-    0.44 %)."""
+    0.06 % up, 0.04 % down); searching for a fixed u* without it, beyond 0.4 % (0.59 %,
+    0.43 %)."""
     def final(sets):
         p = next(q for q in _summary(scenario, sets)["phases"] if q["name"] == ramp)
         return p["final_abs_error"] / 80.0
@@ -79,6 +79,21 @@ def test_the_learnt_drift_is_what_keeps_a_ramp_close(scenario, ramp):
     assert final(["controller.ramp_drift=0"]) > 0.004
 
 
+
+
+@pytest.mark.parametrize("scenario,ramp", [("welding-ramp-up", "ramp-up"),
+                                           ("welding-ramp-down", "ramp-down")])
+def test_a_ramp_from_rest_starts_with_a_small_step(scenario, ramp):
+    """A ramp's error starts at 0 and asks for u to follow at its rate: with the first step a
+    quarter of a step's (ramp_first_frac) the ramp's largest |e| stays below 2 K/s (measured
+    1.14 up, 1.04 down); with the full first step the law overshoots it and rings beyond
+    3 K/s (3.71, 8.07)."""
+    def peak(sets):
+        return next(q for q in _summary(scenario, sets)["phases"]
+                    if q["name"] == ramp)["max_abs_error"]
+
+    assert peak([]) < 2.0
+    assert peak(["controller.ramp_first_frac=1"]) > 3.0
 
 def test_a_plant_at_rest_on_its_set_point_is_left_alone():
     """welding-ramp-down starts the plant at rest at 80 K/s, its set-point: its first output

@@ -315,6 +315,7 @@ def test_a_transition_that_does_not_fit_is_refused_with_g_formatted_numbers(refu
     ("rcsmflc", ["controller.event_period_s=1e308"], "controller.event_period_s"),
     ("rcsmflc", ["controller.bracket_margin=1e308"], "controller.bracket_margin"),
     ("rcsmflc", ["controller.ramp_drift=2"], "controller.ramp_drift"),
+    ("rcsmflc", ["controller.ramp_first_frac=0"], "controller.ramp_first_frac"),
     ("smc-bl", ["controller.smc-bl.k_gain=0"], "controller.smc-bl.k_gain"),
     ("smflc", ["controller.smflc.g_gain=0"], "controller.smflc.k_gain"),
     ("smc-bl", ["controller.smc-bl.phi_rule=accuracy", "controller.smc-bl.epsilon=1e-300",
