@@ -50,8 +50,8 @@ error instead of the present one.  Each remedy is a named parameter of :class:`R
 ``stretch_events`` / ``max_stretches``
     the event period set from the plant's measured lag: when the median of the last few lags
     spans this many events and the excursions between crossings do not decay (a limit cycle,
-    a dead time the events are too short for), the period doubles, at most ``max_stretches``
-    times (0 = never);
+    a dead time the events are too short for; on a moving set-point, do not shrink at all),
+    the period doubles, at most ``max_stretches`` times (0 = never);
 ``interpolate``
     each event's change of u is spread over the period's samples (u changes at every
     sample, as the design asks, instead of in steps the inner loop reacts to);
@@ -280,6 +280,9 @@ class FaithfulRCSMFLC(_RCBase):
 LAG_DECAY = 0.9
 #: excursions between crossings that shrink by less than this ratio are a limit cycle
 CYCLE_RATIO = 0.5
+#: on a moving set-point only excursions that do not shrink at all are: a search chasing a
+#: ramp leaves a slowly decaying ripple, and longer events would track the ramp coarser
+MOVING_CYCLE_RATIO = 1.0
 #: an error beyond this many times the last excursion's peak (or the noise threshold, if
 #: larger) is a new disturbance: the law stops waiting out the lag of the last crossing and
 #: widens its search
@@ -481,9 +484,10 @@ class RCSMFLC(_RCBase):
             # the lead covers at least the shortest recent lag: a disturbance only lengthens
             # the apparent lag, the plant's own is the lower envelope
             self._k = max(self._k0, float(min(self._lags)))
-        if (p.stretch_events and not moving and len(self._lags) == self._lags.maxlen
+        cycle_ratio = MOVING_CYCLE_RATIO if moving else CYCLE_RATIO
+        if (p.stretch_events and len(self._lags) == self._lags.maxlen
                 and sorted(self._lags)[len(self._lags) // 2] >= p.stretch_events
-                and self._peak_last >= CYCLE_RATIO * self._peak_same
+                and self._peak_last >= cycle_ratio * self._peak_same
                 and self.stretches < p.max_stretches
                 and self._m * self.dt_s * 2 <= MAX_EVENT_PERIOD_S):
             # the median lag spans several events and the excursions do not decay: events

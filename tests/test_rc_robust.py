@@ -186,20 +186,27 @@ def test_the_lead_of_sigma_is_what_settles_a_lagging_plant():
     assert not _summary("welding-step", no_lead + ["controller.stretch_events=0"])["converged"]
 
 
-def _welding_variant(tmp_path, name: str, num, den) -> str:
-    """welding-step's step on the welding model with other coefficients (an lti scenario)."""
+STEP = '[{ name = "step", duration_s = 15.0, start = 50.0, end = 50.0 }]'
+RAMP = ('[{ name = "ramp", duration_s = 10.0, start = 0.0, end = 80.0 }, '
+        '{ name = "hold", duration_s = 5.0, end = 80.0 }]')
+
+
+def _welding_variant(tmp_path, name: str, num, den, phases: str = STEP) -> str:
+    """welding-step's step (or welding-ramp-up's ramp and hold: ``RAMP``) on the welding
+    model with other coefficients (an lti scenario)."""
     path = tmp_path / f"{name}.toml"
     path.write_text(
-        'plant = "lti"\nphases = [{ name = "step", duration_s = 15.0, start = 50.0, end = 50.0 }]\n'
+        f'plant = "lti"\nphases = {phases}\n'
         f"[lti]\nsample_period_s = 0.01\nu_min = 0.0\nu_max = 10.0\n"
         f"num = {list(num)!r}\nden = {list(den)!r}\n"
         '[controller]\nname = "rcsmflc"\n[metrics]\nband_rel = 0.02\n')
     return str(path)
 
 
-def _delayed_welding(tmp_path, samples: int) -> str:
+def _delayed_welding(tmp_path, samples: int, phases: str = STEP) -> str:
     """The welding model behind a dead time of ``samples`` samples."""
-    return _welding_variant(tmp_path, f"delay{samples}", [0.0] * samples + list(NUM), DEN)
+    return _welding_variant(tmp_path, f"delay{samples}", [0.0] * samples + list(NUM), DEN,
+                            phases)
 
 
 def test_the_lag_refractory_period_settles_a_plant_with_dead_time(tmp_path):
@@ -220,6 +227,22 @@ def test_events_stretched_to_the_measured_lag_settle_a_long_dead_time(tmp_path):
     assert _summary(path)["converged"]
     assert not _summary(path, ["controller.stretch_events=0"])["converged"]
 
+
+
+def test_stretched_events_let_a_ramp_be_tracked_through_a_dead_time(tmp_path):
+    """The welding model behind 3 samples of dead time on welding-ramp-up's ramp: chasing the
+    ramp on 40 ms events the search's swing grows; the event period doubles once it does not
+    shrink, and the ramp ends within 1 % of its span (measured 0.38 %) and the hold settles;
+    never stretching (stretch_events = 0) the ramp ends over 10 % behind (31 %)."""
+    path = _delayed_welding(tmp_path, 3, RAMP)
+
+    def ramp(sets):
+        s = _summary(path, sets)
+        return s, next(q for q in s["phases"] if q["name"] == "ramp")["final_abs_error"] / 80.0
+
+    s, final = ramp([])
+    assert s["converged"] and final <= 0.01
+    assert ramp(["controller.stretch_events=0"])[1] > 0.10
 
 def test_the_measured_lag_gives_a_slow_plant_the_lead_it_needs(tmp_path):
     """The welding model with its slow pole at 0.99 (a 1 s time constant, 8x the default
