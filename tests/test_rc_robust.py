@@ -69,8 +69,8 @@ def test_welding_ramps_end_within_1_percent_and_each_hold_settles(scenario):
 def test_the_learnt_drift_is_what_keeps_a_ramp_close(scenario, ramp):
     """A ramp in the set-point asks for a ramp in the input: with the drift learnt from the
     law's own moves (ramp_drift) each ramp ends within 0.2 % of the 80 K/s span (measured
-    0.06 % up, 0.04 % down); searching for a fixed u* without it, beyond 0.4 % (0.59 %,
-    0.43 %)."""
+    0.06 % up, 0.04 % down); searching for a fixed u* without it, beyond 0.4 % (1.15 %: the
+    swing then stretches the events; 0.43 %)."""
     def final(sets):
         p = next(q for q in _summary(scenario, sets)["phases"] if q["name"] == ramp)
         return p["final_abs_error"] / 80.0
