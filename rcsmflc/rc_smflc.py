@@ -187,8 +187,8 @@ class RCParams:
         # 0.5 shipped; 1e308 made the narrowed universe inf - inf = NaN wide
         require(0 <= self.bracket_margin <= MAX_BRACKET_MARGIN, "bracket_margin",
                 f"must be in [0, {MAX_BRACKET_MARGIN:g}], got {show(self.bracket_margin)}")
-        # 0.02 shipped; the nominal ramps limit-cycle from about 0.06 (drift and search then
-        # two integrators in one loop)
+        # 0.02 shipped; the nominal ramps limit-cycle from about 0.08 (drift and search are
+        # then two integrators in one loop; 0.06 still tracks)
         require(0 <= self.ramp_drift <= 1, "ramp_drift",
                 f"must be in [0, 1] (0 = off), got {show(self.ramp_drift)}")
         require(0 < self.ramp_first_frac <= 1, "ramp_first_frac",
