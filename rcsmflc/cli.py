@@ -31,8 +31,8 @@ from . import scenario as scenarios
 from . import targets
 from .config import ConfigError, forget_warnings
 from .plant import PlantFault
-from .stops import (EXIT_BROKEN_PIPE, STOP_SIGNALS, Stop, interrupted, interrupted_status,
-                    on_stop_signal)
+from .stops import (EXIT_BROKEN_PIPE, STOP_SIGNALS, Stop, on_stop_signal, stop_name,
+                    stop_status)
 
 #: progress is shown only for runs that last longer than this, s (short runs stay silent)
 PROGRESS_AFTER_S = 2.0
@@ -147,7 +147,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return _main(argv)
     except KeyboardInterrupt:  # a second signal while the first one's outcome was reported
-        return interrupted_status()
+        return stop_status()
     finally:
         Stop.decided = True
         for sig, old in zip(STOP_SIGNALS, previous):
@@ -184,8 +184,8 @@ def _main(argv: list[str] | None) -> int:
         print(f"rcsmflc: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
-        print(f"rcsmflc: {interrupted()}", file=sys.stderr)
-        return interrupted_status()
+        print(f"rcsmflc: {stop_name()}", file=sys.stderr)
+        return stop_status()
     except BrokenPipeError:  # the reader left (`| head`): nothing more to say to anyone
         _discard_stdout()
         return EXIT_BROKEN_PIPE
@@ -300,13 +300,13 @@ def _write(results, path, viewers, names=None) -> str | None:
             print(f"rcsmflc: error: {exc}{_kept(path)}", file=sys.stderr)
             raise SystemExit(1) from None
         except recording.LiveInterrupted:
-            print(f"rcsmflc: {interrupted()} while sending to the live viewer{_kept(path)}",
+            print(f"rcsmflc: {stop_name()} while sending to the live viewer{_kept(path)}",
                   file=sys.stderr)
-            raise SystemExit(interrupted_status()) from None
+            raise SystemExit(stop_status()) from None
     except KeyboardInterrupt:
-        print(f"rcsmflc: {interrupted()} while writing the recording: no file written",
+        print(f"rcsmflc: {stop_name()} while writing the recording: no file written",
               file=sys.stderr)
-        raise SystemExit(interrupted_status()) from None
+        raise SystemExit(stop_status()) from None
     return None if path is None else str(path)
 
 
@@ -370,9 +370,9 @@ def _run(args) -> int:
     if result.error is not None:
         note = (f"; recording with what ran so far: {where}" if where else "")
         if result.interrupted:
-            print(f"rcsmflc: {interrupted()} at t = {result.summary['sim_time_s']:.3f} s{note}",
+            print(f"rcsmflc: {stop_name()} at t = {result.summary['sim_time_s']:.3f} s{note}",
                   file=sys.stderr)
-            return interrupted_status()
+            return stop_status()
         print(f"rcsmflc: run failed: {result.error}{note}", file=sys.stderr)
         return 1
     if args.json:
@@ -575,9 +575,9 @@ def _compare(args) -> int:
     data = compare_data(scn0, done, results, where)
     if interrupted:
         note = f"; recording with the runs so far: {where}" if where else ""
-        print(f"rcsmflc: {interrupted()} after {len(done)} of {len(names)} controllers{note}",
+        print(f"rcsmflc: {stop_name()} after {len(done)} of {len(names)} controllers{note}",
               file=sys.stderr)
-        return interrupted_status()
+        return stop_status()
     if args.json:
         print(json.dumps(data))
     else:

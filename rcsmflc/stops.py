@@ -40,10 +40,10 @@ def on_stop_signal(signum, frame) -> None:
     raise KeyboardInterrupt if signum == signal.SIGINT else Terminated
 
 
-def interrupted_status() -> int:
+def stop_status() -> int:
     return EXIT_TERMINATED if Stop.signum == signal.SIGTERM else EXIT_INTERRUPTED
 
 
-def interrupted() -> str:
+def stop_name() -> str:
     """How the messages name the stop: ``interrupted`` (Ctrl-C) or ``terminated (SIGTERM)``."""
     return "terminated (SIGTERM)" if Stop.signum == signal.SIGTERM else "interrupted"

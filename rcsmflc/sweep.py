@@ -51,7 +51,7 @@ from typing import Any
 from . import controller as controllers
 from . import scenario as scenarios
 from .config import ConfigError, show
-from .stops import interrupted, interrupted_status
+from .stops import stop_name, stop_status
 
 #: the most runs one spec may make (more is a typo, not a study: at ~0.5 s a rover run,
 #: 100,000 runs are ~14 h on two cores)
@@ -745,9 +745,9 @@ def main(args) -> int:
         if progress is not None:
             progress.close()
         os.close(fd)
-        print(f"rcsmflc: sweep {interrupted()} after {len(lines)} of {len(spec.tasks)} "
+        print(f"rcsmflc: sweep {stop_name()} after {len(lines)} of {len(spec.tasks)} "
               f"runs; {out} holds their lines (--resume continues)", file=sys.stderr)
-        return interrupted_status()
+        return stop_status()
     except cf.process.BrokenProcessPool as exc:
         pool.stop()
         os.close(fd)
