@@ -38,8 +38,8 @@ from dataclasses import dataclass
 from against_pi import fmt, run_summary, welding_family_failures
 
 from rcsmflc import scenario as scenarios
+from rcsmflc import controller as controllers
 from rcsmflc.controller import Controller, register
-from rcsmflc.rc_smflc import RCParams
 from rcsmflc.runner import discrete_plant, run
 
 SCENARIO = "welding-step"
@@ -83,10 +83,15 @@ class OracleSearch(Controller):
         self._step, self._du, self._done = self.p.first_step, 0.0, False
         self._drop = self.p.drop_samples
 
+    def _settle(self) -> float:
+        """After the climb: the torch cut for ``drop_samples`` samples, then u* held."""
+        self._done = True
+        self._drop -= 1
+        return self.u_min if self._drop >= 0 else self.p.u_star
+
     def _update(self, y: float, y_d: float, yd_rate: float, saturation: int) -> float:
         if self._done:
-            self._drop -= 1
-            return self.u_min if self._drop >= 0 else self.p.u_star
+            return self._settle()
         self._sum += y - y_d
         self._left -= 1
         if self._left:
@@ -97,9 +102,7 @@ class OracleSearch(Controller):
         rate = 0.0 if prev != prev else (ebar - prev) / period_s
         self.events += 1
         if ebar + self.p.lead_s * rate >= 0.0:
-            self._done = True
-            self._drop -= 1
-            return self.u_min if self._drop >= 0 else self.p.u_star
+            return self._settle()
         target = min(self.u + self._step, self.u_max)
         self._step *= self.p.growth
         self._du = (target - self.u) / self._m
@@ -114,8 +117,10 @@ def oracle() -> str:
     scn = scenarios.load(SCENARIO)
     plant = discrete_plant(scn)
     u_star = scn.phases[0].end / plant.dc_gain
-    p = RCParams()
-    first = p.initial_width_frac * (scn.welding.u_max - scn.welding.u_min) / p.n_subsets
+    w = scn.welding
+    # the law's own first step: its delta as built for this plant
+    first = controllers.make("rcsmflc", {}, w.sample_period_s, w.u_min, w.u_max,
+                             u_initial=plant.u_initial).delta
     pi_iae = _phase([], "pid")["iae"]
     law = _phase([], "rcsmflc")
     out = [f"### The oracle search on {SCENARIO}: best IAE over growth x lead x drop", "",
