@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import importlib.util
 import json
+import subprocess
+import sys
 
 import pytest
 
@@ -15,6 +17,7 @@ from rcsmflc import scenario as scenarios
 from rcsmflc.baselines import PIDParams
 from rcsmflc.cli import main
 from rcsmflc.config import build
+from rcsmflc.runner import run
 from rcsmflc.scenario import ROOT
 
 #: a rover run of a few seconds: 3 x 6 m (the 2 m blends fit) at 4.2 m/s
@@ -93,3 +96,42 @@ def test_welding_pi_is_the_least_iae_search_result():
     assert tool.neighbours_beating(p.kp, p.ki, 0.1) == []
     # and the search is no formality: the old hand gains are beaten 3-fold
     assert tool.iae(0.02, 0.2) > 3.0 * best
+
+
+
+#: run in a child process: importing tools/welding_bound.py registers its two tool
+#: controllers ("oracle-search", "playback"), which must not join the tests' registry
+FLOOR_FIGURES = """
+import json, sys
+sys.path.insert(0, "tools")
+import welding_bound as tool
+from rcsmflc import scenario as scenarios
+from rcsmflc.runner import discrete_plant, run
+scn = scenarios.load("welding-step")
+plant = discrete_plant(scn)
+y_d, dt, u_max = scn.phases[0].end, scn.welding.sample_period_s, scn.welding.u_max
+u_star = y_d / plant.dc_gain
+h = tool.impulse_response(plant, tool.FLOOR_HORIZON)
+u, claimed = tool.least_iae(h, y_d, dt, 0.0, u_max, u_star)
+sets = ["controller.playback.inputs=" + repr([round(float(v), 12) for v in u])]
+replayed = run(scenarios.load("welding-step", sets, "playback")).summary["phases"][0]["iae"]
+capped, capped_iae = tool.least_iae(h, y_d, dt, 0.0, u_star, u_star)
+print(json.dumps({"h_min": float(h.min()), "claimed": claimed, "replayed": replayed,
+                  "capped_off_u_star": float(abs(capped - u_star).max()),
+                  "capped_iae": capped_iae}))
+"""
+
+
+def test_welding_floor_is_a_floor_and_u_star_at_once_is_the_best_without_overdrive():
+    """tools/welding_bound.py's least-IAE input is a real floor: replayed through the real
+    plant it gives the IAE the linear programme claims (2.02), below the tuned PI's (2.51);
+    and with the input capped at u* the optimum is u* from the first sample (IAE 13.35),
+    since the plant's impulse response is positive."""
+    out = subprocess.run([sys.executable, "-c", FLOOR_FIGURES], cwd=ROOT, check=True,
+                         capture_output=True, text=True).stdout
+    f = json.loads(out)
+    pi_iae = run(scenarios.load("welding-step", [], "pid")).summary["phases"][0]["iae"]
+    assert f["h_min"] > 0
+    assert abs(f["replayed"] - f["claimed"]) < 1e-6
+    assert 1.5 < f["claimed"] < pi_iae
+    assert f["capped_off_u_star"] < 1e-6 and 13.0 < f["capped_iae"] < 13.5

@@ -1,8 +1,18 @@
 """How low welding-step's IAE can go for a law that searches for its input: a bound, and
 what the law's event period trades.
 
-    python tools/welding_bound.py [--part oracle|law|all]
+    python tools/welding_bound.py [--part floor|oracle|law|all]
 
+``floor``
+    The least IAE on welding-step of *any* input sequence, by linear programming: the
+    plant is linear, so its output is its impulse response (read from the plant by stepping
+    it) convolved with the input, and least IAE with the input within bounds is a linear
+    programme (``scipy.optimize.linprog``; scipy comes with dm-control).  It is solved with
+    the torch's limits (the floor under every controller, the tuned PI included) and with
+    the input capped at multiples of u*: the plant's impulse response is positive, so an
+    input that never exceeds u* keeps y below its response to u* held from the first
+    sample, and no controller that does not overdrive the torch beats that.  Each optimum
+    input is replayed through :func:`rcsmflc.runner.run` (the IAE given is the replay's).
 ``oracle``
     The best IAE on welding-step of an *oracle search*: a law shaped like RC-SMFLC's reach
     that is told the answer.  From u = 0 it acts once per event period on the period's mean
@@ -23,8 +33,9 @@ what the law's event period trades.
     (sigma = 0.02 m/s, seeds 0-3); the welding family's cells that do not converge
     (``tools/against_pi.py``).
 
-The target of issue 12 is 3 x the least-IAE PI's IAE (``tools/tune_pi.py``).  Both parts take
-about a minute on one core (the oracle grid is 2646 runs of 15 s of plant time).
+The target of issue 12 is 3 x the least-IAE PI's IAE (``tools/tune_pi.py``).  The oracle and
+law parts take about half a minute each on one core (the oracle grid is 2646 runs of 15 s of
+plant time), the floor a few seconds.
 """
 
 from __future__ import annotations
@@ -33,8 +44,9 @@ import argparse
 import itertools
 import math
 import sys
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
+import numpy as np
 from against_pi import fmt, run_summary, welding_family_failures
 
 from rcsmflc import scenario as scenarios
@@ -50,6 +62,12 @@ DROPS = (0, 1, 2, 3, 4, 6, 8)
 EVENT_PERIODS_S = (0.01, 0.02, 0.04)
 #: first steps, as multiples of the law's own first step
 FIRST_STEP_MULTIPLES = (1.0, 3.5, 10.0)
+#: the floor's input ceilings, as multiples of u* (the torch's own limit is a row too)
+CEILINGS = (1.0, 1.25, 1.5, 2.0, 3.0)
+#: the floor's horizon, samples: its last FLOOR_TAIL inputs are u* (the plant has settled;
+#: the replay holds u* to the scenario's end)
+FLOOR_HORIZON = 300
+FLOOR_TAIL = 50
 
 
 @dataclass
@@ -107,6 +125,107 @@ class OracleSearch(Controller):
         self._step *= self.p.growth
         self._du = (target - self.u) / self._m
         return self.u + self._du
+
+
+@dataclass
+class PlaybackParams:
+    """An input sequence, then its last value held."""
+
+    inputs: list[float] = field(default_factory=lambda: [0.0])
+
+    def validate(self) -> None:
+        pass
+
+
+@register
+class Playback(Controller):
+    """Plays ``inputs`` back, one per sample, whatever the output: a floor's optimum input
+    replayed through the real plant and metrics."""
+
+    name = "playback"
+    Params = PlaybackParams
+
+    def reset(self) -> None:
+        self._reset_common()
+        self._k = 0
+
+    def _update(self, y: float, y_d: float, yd_rate: float, saturation: int) -> float:
+        u = self.p.inputs[min(self._k, len(self.p.inputs) - 1)]
+        self._k += 1
+        return u
+
+
+def impulse_response(plant, n: int) -> np.ndarray:
+    """The first ``n`` samples of the plant's response to a unit input pulse at rest (its
+    noise-free output, as recorded after each input)."""
+    plant.reset(0)
+    u0, y0 = plant.u_initial, plant.y0
+    return np.array([plant.step(u0 + (k == 0)).y_true - y0 for k in range(n)])
+
+
+def least_iae(h: np.ndarray, y_d: float, dt_s: float, u_lo: float, u_hi: float,
+              u_star: float) -> tuple[np.ndarray, float]:
+    """The input sequence of least IAE, and that IAE, for a step to ``y_d`` from rest at 0, the input in
+    ``[u_lo, u_hi]``, its last :data:`FLOOR_TAIL` samples u*: minimise sum(t) dt with
+    ``t >= |G u - y_d|``, G the convolution by ``h``, as a linear programme."""
+    from scipy.optimize import linprog  # only this part needs it
+
+    n = len(h)
+    conv = np.zeros((n, n))
+    for k in range(n):
+        conv[k, :k + 1] = h[k::-1]
+    eye = np.eye(n)
+    res = linprog(np.r_[np.zeros(n), np.full(n, dt_s)],
+                  A_ub=np.block([[conv, -eye], [-conv, -eye]]),
+                  b_ub=np.r_[np.full(n, y_d), np.full(n, -y_d)],
+                  bounds=[(u_lo, u_hi)] * (n - FLOOR_TAIL) + [(u_star, u_star)] * FLOOR_TAIL
+                  + [(0.0, None)] * n, method="highs")
+    if res.status != 0:
+        raise RuntimeError(f"linprog: {res.message}")
+    return res.x[:n], float(res.fun)
+
+
+def floor() -> str:
+    scn = scenarios.load(SCENARIO)
+    plant = discrete_plant(scn)
+    y_d = scn.phases[0].end
+    u_star = y_d / plant.dc_gain
+    w = scn.welding
+    h = impulse_response(plant, FLOOR_HORIZON)
+    pi_iae = _phase([], "pid")["iae"]
+    law_run = run(scenarios.load(SCENARIO))
+    law, law_top = law_run.summary["phases"][0]["iae"], float(law_run.trace.u.max())
+
+    def replay(u_hi: float) -> tuple[float, float]:
+        u, _ = least_iae(h, y_d, w.sample_period_s, w.u_min, u_hi, u_star)
+        p = _phase([f"controller.playback.inputs={[round(float(v), 12) for v in u]!r}"],
+                   "playback")
+        return p["iae"], float(u.max())
+
+    out = [f"### The least IAE of any input on {SCENARIO} (linear programme, replayed)", "",
+           f"u* = {u_star:.4g} kW; the impulse response's least sample {h.min():.3g} (> 0: "
+           f"y rises with u at every sample); target 3 x PI = {3 * pi_iae:.3g} (PI "
+           f"{pi_iae:.3g}); RC-SMFLC, shipped: {law:.3g}.", "",
+           "| the input may reach | least IAE | largest input of the optimum, kW |",
+           "|---|---|---|"]
+    iae, top = replay(w.u_max)
+    out.append(f"| the torch's limit, {w.u_max:g} kW | {iae:.3g} (the PI: "
+               f"{pi_iae / iae:.2f}x this) | {top:.3g} |")
+    for c in CEILINGS:
+        iae, top = replay(c * u_star)
+        out.append(f"| {c:g} x u* ({c * u_star:.3g} kW) | {iae:.3g} | {top:.3g} |")
+    iae, top = replay(law_top)
+    out.append(f"| RC-SMFLC's own largest input, {law_top / u_star:.3g} x u* ({law_top:.3g} kW) "
+               f"| {iae:.3g} | {top:.3g} |")
+    # the least ceiling that lets some input meet the target: bisection (the floor falls
+    # as the ceiling rises)
+    lo, hi = 1.0, CEILINGS[-1]
+    while hi - lo > 1e-3:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (lo, mid) if replay(mid * u_star)[0] <= 3 * pi_iae else (mid, hi)
+    out += ["", f"The least ceiling at which some input meets the target: {hi:.3g} x u* "
+            f"({hi * u_star:.3g} kW)."]
+    return "\n".join(out)
 
 
 def _phase(sets: list[str], controller: str) -> dict:
@@ -189,9 +308,9 @@ def law(seeds: int = 4) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--part", default="all", choices=("oracle", "law", "all"))
+    ap.add_argument("--part", default="all", choices=("floor", "oracle", "law", "all"))
     a = ap.parse_args(argv)
-    for name, fn in (("oracle", oracle), ("law", law)):
+    for name, fn in (("floor", floor), ("oracle", oracle), ("law", law)):
         if a.part in (name, "all"):
             print(fn(), end="\n\n", flush=True)
     return 0
