@@ -51,7 +51,16 @@ error instead of the present one.  Each remedy is a named parameter of :class:`R
     the event period set from the plant's measured lag: when the median of the last few lags
     spans this many events and the excursions between crossings do not decay (a limit cycle,
     a dead time the events are too short for; on a moving set-point, do not shrink at all),
-    the period doubles, at most ``max_stretches`` times (0 = never);
+    the period doubles, at most ``max_stretches`` times (0 = never; doublings by
+    ``answer_stretch`` count);
+``answer_stretch``
+    the event period set from the plant's answer time, timed once: after the law's first
+    move, the samples until the output leaves where it was are the plant's dead time plus
+    one.  Events shorter than that judge moves the plant has not yet seen (the exponential
+    search winds up through the dead time), so the period doubles until it covers them, and
+    the dead time is added to the lead.  Any change beyond rounding is an answer: a noisy
+    output answers at once and is never stretched, because under noise the time to a
+    *significant* answer measures the signal-to-noise ratio, not the plant;
 ``interpolate``
     each event's change of u is spread over the period's samples (u changes at every
     sample, as the design asks, instead of in steps the inner loop reacts to);
@@ -132,7 +141,8 @@ class RCParams:
         Initial universe; ``None`` = the actuator limits (faithful law) or a window of
         ``initial_width_frac`` of the actuator range around the initial output (robust law).
     event_period_s, lead_s, noise_sigmas, expand_factor, landing, bracket_margin,
-    lag_refractory, lag_lead, stretch_events, max_stretches, interpolate, anti_windup,
+    lag_refractory, lag_lead, stretch_events, max_stretches, answer_stretch, interpolate,
+    anti_windup,
     ramp_drift, ramp_first_frac, min_delta_frac :
         The robust law's remedies (see the module docstring).
     initial_width_frac : float
@@ -156,6 +166,7 @@ class RCParams:
     lag_lead: bool = True
     stretch_events: int = 5
     max_stretches: int = 1
+    answer_stretch: bool = True
     interpolate: bool = True
     anti_windup: bool = True
     ramp_drift: float = 0.02
@@ -289,6 +300,9 @@ MOVING_CYCLE_RATIO = 1.0
 NEW_EXCURSION_RATIO = 2.0
 #: the lead follows the shortest of this many last lag measurements
 LAG_WINDOW = 5
+#: events lengthened to cover a dead time (``answer_stretch``) raise ramp_drift's weight per
+#: event with them, so the drift's time constant in seconds is kept (False: kept per event)
+DRIFT_KEEPS_SECONDS = True
 #: a predicted error below this fraction of |y_d| is rounding, not information: a plant
 #: started at rest on its set-point reads 1e-14 off it, and a move then kicked it
 ROUNDING_REL = 1e-12
@@ -340,7 +354,15 @@ class RCSMFLC(_RCBase):
         self._left = self._m
         self._du = 0.0
         self._drift = 0.0
+        self._drift_weight = p.ramp_drift
         self._cold = True  # the law has not moved yet (ramp_first_frac)
+        # answer_stretch: the first move not yet made / its answer awaited
+        self._unmoved = p.answer_stretch
+        self._awaiting = self._answer_due = False
+        self._y_ref = self._answer_thr = 0.0
+        self._waited = 0
+        self._dead_s = 0.0  # the dead time measured, s (added to the lead)
+        self.answer_samples = 0
         self._ebar_prev = math.nan
         self._sem_prev = 0.0
         self._side = 0
@@ -362,6 +384,8 @@ class RCSMFLC(_RCBase):
         e = y - y_d
         if (e - e) + (yd_rate - yd_rate) != 0.0:  # NaN if any input is NaN or inf
             return self._hold()
+        if self._awaiting:
+            self._watch_answer(y)
         self._sum += e
         d = e - self._e_last
         self._e_last = e
@@ -388,7 +412,16 @@ class RCSMFLC(_RCBase):
             target = self._follow(target)
         else:
             self._drift = 0.0
-        # a stretch in this event (``_measure_lag``) makes the next period, and its mean, longer
+        if self._answer_due:
+            self._answer_due = False
+            self._set_from_answer()
+        if self._unmoved and target != self.u:
+            # the first move: time the plant's answer to it (``answer_stretch``); any change
+            # beyond rounding is one, so a noisy output answers at once and is never stretched
+            self._unmoved, self._awaiting = False, True
+            self._y_ref, self._answer_thr = y, ROUNDING_REL * abs(y_d)
+        # a stretch in this event (``_measure_lag``, ``_set_from_answer``) makes the next
+        # period, and its mean, longer
         m = self._left = self._m
         self._du = (target - self.u) / m if self.p.interpolate and m > 1 else 0.0
         return self._limit(self.u + self._du if self._du else target)
@@ -469,8 +502,44 @@ class RCSMFLC(_RCBase):
             self._u_side[1] += d
             self._u_side[-1] += d
         out = min(max(target + d, self.u_min), self.u_max)
-        self._drift = d + self.p.ramp_drift * (out - self.u - d)
+        self._drift = d + self._drift_weight * (out - self.u - d)
         return out
+
+    def _watch_answer(self, y: float) -> None:
+        """``answer_stretch``, per sample after the first move until y leaves where it was:
+        the samples that takes are the answer time, the dead time plus one sample (applied
+        by :meth:`_set_from_answer` at the period's end)."""
+        self._waited += 1
+        if abs(y - self._y_ref) > self._answer_thr:
+            self._awaiting = False
+            self.answer_samples = self._waited
+            self._answer_due = self._waited > 1
+
+    def _set_from_answer(self) -> None:
+        """The period doubled until it covers the answer time (events shorter than it judge
+        moves the plant has not yet seen), the dead time added to the lead."""
+        self._dead_s = (self.answer_samples - 1) * self.dt_s
+        m = self._m
+        while self._m < self.answer_samples and self._m * self.dt_s * 2 <= MAX_EVENT_PERIOD_S:
+            self._stretch()
+        # events longer for a dead time, not for a slow plant (the lag's stretch): the drift
+        # keeps its time constant in seconds, so its weight per event grows with the period
+        if DRIFT_KEEPS_SECONDS:
+            self._drift_weight = min(1.0, self.p.ramp_drift * self._m / m)
+        period_s = self._m * self.dt_s
+        self._k0 = (self.p.lead_s + self._dead_s + 0.5 * period_s) / period_s
+        self._k = max(self._k0, self._k)
+
+    def _stretch(self) -> None:
+        """The event period doubles; the lead (in events) and the lag measured follow."""
+        self._m *= 2
+        self._drift *= 2.0  # a move per event: the same rate of u
+        period_s = self._m * self.dt_s
+        self._k0 = (self.p.lead_s + self._dead_s + 0.5 * period_s) / period_s
+        self._k = max(self._k0, 0.5 * self._k)
+        self._lags.clear()
+        self.lag_events = max(1.0, 0.5 * self.lag_events)
+        self.stretches += 1
 
     def _measure_lag(self, moving: bool) -> None:
         """Sigma turned back after a crossing: the events since are the plant's lag.  It sets
@@ -492,13 +561,7 @@ class RCSMFLC(_RCBase):
                 and self._m * self.dt_s * 2 <= MAX_EVENT_PERIOD_S):
             # the median lag spans several events and the excursions do not decay: events
             # too short for the plant, twice as long
-            self._m *= 2
-            period_s = self._m * self.dt_s
-            self._k0 = (p.lead_s + 0.5 * period_s) / period_s
-            self._k = max(self._k0, 0.5 * self._k)
-            self._lags.clear()
-            self.lag_events = max(1.0, 0.5 * self.lag_events)
-            self.stretches += 1
+            self._stretch()
 
     def _place(self, delta: float) -> None:
         """Universe of n subsets of width ``delta`` placed ahead of u in the current mode."""

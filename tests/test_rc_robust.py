@@ -10,8 +10,10 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 
+from rcsmflc import rc_smflc
 from rcsmflc import scenario as scenarios
 from rcsmflc.runner import run
 from rcsmflc.welding import DEN, NUM
@@ -145,8 +147,6 @@ def test_a_new_disturbance_ends_the_wait_for_the_last_crossings_lag(monkeypatch)
     noise): on rover-sideslope, where the heading loop's small torque changes leave the speed
     law settled on tiny excursions, the +10 % grade's IAE without that rule is over twice the
     default's (measured 0.160 against 0.042 m)."""
-    from rcsmflc import rc_smflc
-
     on = _summary("rover-sideslope", [], "rcsmflc", None)["phases"][1]
     monkeypatch.setattr(rc_smflc, "NEW_EXCURSION_RATIO", math.inf)
     off = _summary("rover-sideslope", [], "rcsmflc", None)["phases"][1]
@@ -219,13 +219,67 @@ def test_the_lag_refractory_period_settles_a_plant_with_dead_time(tmp_path):
 
 
 def test_events_stretched_to_the_measured_lag_settle_a_long_dead_time(tmp_path):
-    """The welding model behind 10 samples (100 ms) of dead time limit-cycles on 40 ms
-    events; once the lags measured span 5 events and the excursions do not decay, the event
-    period doubles and the loop settles (in 12 s); never stretching (stretch_events = 0) it
-    cycles to the end."""
+    """The welding model behind 10 samples (100 ms) of dead time, with the answer time not
+    timed (answer_stretch = false), limit-cycles on 40 ms events; once the lags measured span
+    5 events and the excursions do not decay, the event period doubles and the loop settles
+    (in 7.2 s); never stretching (stretch_events = 0) it cycles to the end."""
     path = _delayed_welding(tmp_path, 10)
-    assert _summary(path)["converged"]
-    assert not _summary(path, ["controller.stretch_events=0"])["converged"]
+    untimed = ["controller.answer_stretch=false"]
+    assert _summary(path, untimed)["converged"]
+    assert not _summary(path, untimed + ["controller.stretch_events=0"])["converged"]
+
+
+def test_events_set_from_the_answer_time_settle_a_dead_time_at_once(tmp_path):
+    """Behind 10 samples of dead time the first move is answered 11 samples later: the event
+    period doubles twice to cover that (160 ms), the lead takes the 100 ms, and the step
+    settles in 4.2 s with IAE 55 and control TV 4.8; searching through the dead time on
+    40 ms events instead (answer_stretch = false) it limit-cycles for seconds (7.2 s, IAE
+    265, TV 48).  On welding-ramp-up's ramp the timed period ends the ramp 0.16 % of its
+    span behind, against 3.1 %."""
+    step = _delayed_welding(tmp_path, 10)
+    off = ["controller.answer_stretch=false"]
+    on_s, off_s = _summary(step)["phases"][0], _summary(step, off)["phases"][0]
+    assert on_s["settling_time_s"] is not None and on_s["settling_time_s"] < 5.0
+    assert off_s["settling_time_s"] > 6.0
+    assert off_s["iae"] > 4.0 * on_s["iae"] and off_s["control_tv"] > 5.0 * on_s["control_tv"]
+    ramp = _delayed_welding(tmp_path, 10, RAMP)
+
+    def behind(sets):
+        return next(q for q in _summary(ramp, sets)["phases"]
+                    if q["name"] == "ramp")["final_abs_error"] / 80.0
+
+    assert behind([]) <= 0.01 < behind(off)
+
+
+def test_the_drift_keeps_its_time_constant_when_events_cover_a_dead_time(tmp_path, monkeypatch):
+    """Events stretched 4x for a 10-sample dead time make the ramp drift's weight per event
+    4x (its time constant stays 2 s): the ramp ends 0.16 % of its span behind; with the
+    weight per event kept (ramp_drift's 0.02), the drift learns 4x slower in time and the
+    ramp ends 0.79 % behind, 5x more."""
+    ramp = _delayed_welding(tmp_path, 10, RAMP)
+
+    def behind():
+        return next(q for q in _summary(ramp)["phases"]
+                    if q["name"] == "ramp")["final_abs_error"] / 80.0
+
+    on = behind()
+    monkeypatch.setattr(rc_smflc, "DRIFT_KEEPS_SECONDS", False)
+    assert on <= 0.005 and behind() > 3.0 * on
+
+
+def test_the_answer_time_is_not_timed_under_noise():
+    """With measurement noise the time to a significant answer is the signal-to-noise
+    ratio's, not the plant's (timed, sigma 2 K/s on welding-ramp-up gave 40 samples and a 16x
+    period): the answer stretch stays off, and the noisy runs are those of
+    answer_stretch = false, sample for sample; noise-free, the nominal plant answers its
+    first move at once and nothing is stretched either."""
+    for name, sets in (("welding-step", ["welding.noise_std=2.0"]),
+                       ("welding-ramp-up", ["welding.noise_std=2.0"]),
+                       ("welding-step", [])):
+        on = run(scenarios.load(name, sets, "rcsmflc", 3))
+        off = run(scenarios.load(name, sets + ["controller.answer_stretch=false"],
+                                 "rcsmflc", 3))
+        assert np.array_equal(on.trace.u, off.trace.u)
 
 
 

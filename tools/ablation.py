@@ -41,6 +41,7 @@ ABLATIONS = {
     "lag_refractory off": ["controller.lag_refractory=false"],
     "lag_lead off": ["controller.lag_lead=false"],
     "stretch off (stretch_events -> 0)": ["controller.stretch_events=0"],
+    "answer_stretch off": ["controller.answer_stretch=false"],
     "interpolate off": ["controller.interpolate=false"],
     "anti_windup off": ["controller.anti_windup=false"],
     "ramp_drift off": ["controller.ramp_drift=0"],
