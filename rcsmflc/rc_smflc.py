@@ -72,6 +72,12 @@ error instead of the present one.  Each remedy is a named parameter of :class:`R
     its universe move on by a learnt drift per event, the average of the law's own moves
     (an exponential mean, this the weight of the newest move), so the search works on what
     is left; off (the drift forgotten) while the set-point holds;
+``ramp_takeback``
+    when a moving set-point stops, the lead its ramp had built is taken back at once: behind
+    a lag H, tracking a ramp needs u ahead of the input that holds the set-point by
+    H du/dt, so u, its universe and the bracket's ends step back by the drift per event
+    times the lead of sigma in events (the law's estimate of H), instead of the hold's search
+    undoing it;
 ``ramp_first_frac``
     a set-point that starts to move while the law has not yet moved asks for u to follow at
     the ramp's rate, not for a step (the error starts at 0): the first universe is this
@@ -142,8 +148,7 @@ class RCParams:
         ``initial_width_frac`` of the actuator range around the initial output (robust law).
     event_period_s, lead_s, noise_sigmas, expand_factor, landing, bracket_margin,
     lag_refractory, lag_lead, stretch_events, max_stretches, answer_stretch, interpolate,
-    anti_windup,
-    ramp_drift, ramp_first_frac, min_delta_frac :
+    anti_windup, ramp_drift, ramp_takeback, ramp_first_frac, min_delta_frac :
         The robust law's remedies (see the module docstring).
     initial_width_frac : float
         The robust law's first universe, as a fraction of the actuator range.
@@ -170,6 +175,7 @@ class RCParams:
     interpolate: bool = True
     anti_windup: bool = True
     ramp_drift: float = 0.02
+    ramp_takeback: bool = True
     ramp_first_frac: float = 0.25
     initial_width_frac: float = 0.1
     min_delta_frac: float = 1e-6
@@ -411,6 +417,8 @@ class RCSMFLC(_RCBase):
         if moving and self.p.ramp_drift and self.crossings:
             target = self._follow(target)
         else:
+            if self._drift and self.p.ramp_takeback:
+                target = self._take_back(target)
             self._drift = 0.0
         if self._answer_due:
             self._answer_due = False
@@ -504,6 +512,17 @@ class RCSMFLC(_RCBase):
         out = min(max(target + d, self.u_min), self.u_max)
         self._drift = d + self._drift_weight * (out - self.u - d)
         return out
+
+    def _take_back(self, target: float) -> float:
+        """``ramp_takeback``: the set-point has stopped; u, its universe and the bracket's
+        ends step back by the lead the ramp had built, the drift per event times the lead
+        of sigma in events."""
+        back = self._k * self._drift
+        self.universe_lo -= back
+        self.universe_hi -= back
+        self._u_side[1] -= back
+        self._u_side[-1] -= back
+        return min(max(target - back, self.u_min), self.u_max)
 
     def _watch_answer(self, y: float) -> None:
         """``answer_stretch``, per sample after the first move until y leaves where it was:

@@ -81,6 +81,21 @@ def test_the_learnt_drift_is_what_keeps_a_ramp_close(scenario, ramp):
     assert final(["controller.ramp_drift=0"]) > 0.004
 
 
+@pytest.mark.parametrize("scenario", ["welding-ramp-up", "welding-ramp-down"])
+def test_the_ramps_lead_is_taken_back_when_the_set_point_stops(scenario):
+    """Behind the plant's lag, tracking a ramp leaves u ahead of the input that holds the
+    end point; taking that lead back at once when the ramp stops (ramp_takeback) keeps the
+    hold's bump 30 % smaller (measured 0.98 / 0.68 K/s, against 1.39 / 0.97 left to the
+    search) with about half its control TV (0.12 / 0.07 against 0.20 / 0.14 kW)."""
+    def hold(sets):
+        return _summary(scenario, sets)["phases"][-1]
+
+    on, off = hold([]), hold(["controller.ramp_takeback=false"])
+    assert on["name"] == "hold"
+    assert on["max_abs_error"] < 0.8 * off["max_abs_error"]
+    assert on["control_tv"] < 0.7 * off["control_tv"]
+
+
 
 
 @pytest.mark.parametrize("scenario,ramp", [("welding-ramp-up", "ramp-up"),

@@ -45,6 +45,7 @@ ABLATIONS = {
     "interpolate off": ["controller.interpolate=false"],
     "anti_windup off": ["controller.anti_windup=false"],
     "ramp_drift off": ["controller.ramp_drift=0"],
+    "ramp_takeback off": ["controller.ramp_takeback=false"],
     "ramp_first_frac -> 1": ["controller.ramp_first_frac=1"],
     "min_delta_frac -> 1e-4": ["controller.min_delta_frac=1e-4"],
 }
