@@ -423,9 +423,10 @@ class RCSMFLC(_RCBase):
         if self._answer_due:
             self._answer_due = False
             self._set_from_answer()
-        if self._unmoved and target != self.u:
-            # the first move: time the plant's answer to it (``answer_stretch``); any change
-            # beyond rounding is one, so a noisy output answers at once and is never stretched
+        if self._unmoved and min(max(target, self.u_min), self.u_max) != self.u:
+            # the first move the actuator makes: time the plant's answer to it
+            # (``answer_stretch``); any change beyond rounding is one, so a noisy output
+            # answers at once and is never stretched
             self._unmoved, self._awaiting = False, True
             self._y_ref, self._answer_thr = y, ROUNDING_REL * abs(y_d)
         # a stretch in this event (``_measure_lag``, ``_set_from_answer``) makes the next
