@@ -57,8 +57,8 @@ error instead of the present one.  Each remedy is a named parameter of :class:`R
     the event period set from the plant's answer time, timed once: after the law's first
     move, the samples until the output leaves where it was are the plant's dead time plus
     one.  Events shorter than that judge moves the plant has not yet seen (the exponential
-    search winds up through the dead time), so the period doubles until it covers them, and
-    the dead time is added to the lead.  Any change beyond rounding is an answer: a noisy
+    search winds up through the dead time), so the period doubles until it is longer than
+    the answer time, and the dead time is added to the lead.  Any change beyond rounding is an answer: a noisy
     output answers at once and is never stretched, because under noise the time to a
     *significant* answer measures the signal-to-noise ratio, not the plant;
 ``interpolate``
@@ -536,11 +536,11 @@ class RCSMFLC(_RCBase):
             self._answer_due = self._waited > 1
 
     def _set_from_answer(self) -> None:
-        """The period doubled until it covers the answer time (events shorter than it judge
-        moves the plant has not yet seen), the dead time added to the lead."""
+        """The period doubled until it is longer than the answer time (an event no longer
+        judges a move the plant has not yet answered), the dead time added to the lead."""
         self._dead_s = (self.answer_samples - 1) * self.dt_s
         m = self._m
-        while self._m < self.answer_samples and self._m * self.dt_s * 2 <= MAX_EVENT_PERIOD_S:
+        while self._m <= self.answer_samples and self._m * self.dt_s * 2 <= MAX_EVENT_PERIOD_S:
             self._stretch()
         # events longer for a dead time, not for a slow plant (the lag's stretch): the drift
         # keeps its time constant in seconds, so its weight per event grows with the period

@@ -225,12 +225,14 @@ def _delayed_welding(tmp_path, samples: int, phases: str = STEP) -> str:
 
 
 def test_the_lag_refractory_period_settles_a_plant_with_dead_time(tmp_path):
-    """The welding model with a dead time of 3 samples (30 ms): waiting after a crossing for
-    the plant's measured lag before widening the search settles it (3.1 s); widening at once
-    (lag_refractory = false) limit-cycles."""
+    """The welding model with a dead time of 3 samples (30 ms), the answer time not timed
+    (answer_stretch = false): waiting after a crossing for the plant's measured lag before
+    widening the search settles it (3.1 s); widening at once (lag_refractory = false)
+    limit-cycles."""
     path = _delayed_welding(tmp_path, 3)
-    assert _summary(path)["converged"]
-    assert not _summary(path, ["controller.lag_refractory=false"])["converged"]
+    untimed = ["controller.answer_stretch=false"]
+    assert _summary(path, untimed)["converged"]
+    assert not _summary(path, untimed + ["controller.lag_refractory=false"])["converged"]
 
 
 def test_events_stretched_to_the_measured_lag_settle_a_long_dead_time(tmp_path):
@@ -299,19 +301,22 @@ def test_the_answer_time_is_not_timed_under_noise():
 
 
 def test_stretched_events_let_a_ramp_be_tracked_through_a_dead_time(tmp_path):
-    """The welding model behind 3 samples of dead time on welding-ramp-up's ramp: chasing the
-    ramp on 40 ms events the search's swing grows; the event period doubles once it does not
-    shrink, and the ramp ends within 1 % of its span (measured 0.38 %) and the hold settles;
-    never stretching (stretch_events = 0) the ramp ends over 10 % behind (31 %)."""
+    """The welding model behind 3 samples of dead time on welding-ramp-up's ramp, the answer
+    time not timed (answer_stretch = false): chasing the ramp on 40 ms events the search's
+    swing grows; the event period doubles once it does not shrink, and the ramp ends within
+    1 % of its span (measured 0.37 %) and the hold settles; never stretching
+    (stretch_events = 0) the ramp ends over 10 % behind (31 %)."""
     path = _delayed_welding(tmp_path, 3, RAMP)
+    untimed = ["controller.answer_stretch=false"]
 
     def ramp(sets):
-        s = _summary(path, sets)
+        s = _summary(path, untimed + sets)
         return s, next(q for q in s["phases"] if q["name"] == "ramp")["final_abs_error"] / 80.0
 
     s, final = ramp([])
     assert s["converged"] and final <= 0.01
     assert ramp(["controller.stretch_events=0"])[1] > 0.10
+
 
 def test_the_measured_lag_gives_a_slow_plant_the_lead_it_needs(tmp_path):
     """The welding model with its slow pole at 0.99 (a 1 s time constant, 8x the default
