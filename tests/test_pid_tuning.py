@@ -98,7 +98,6 @@ def test_welding_pi_is_the_least_iae_search_result():
     assert tool.iae(0.02, 0.2) > 3.0 * best
 
 
-
 #: run in a child process: importing tools/welding_bound.py registers its two tool
 #: controllers ("oracle-search", "playback"), which must not join the tests' registry
 FLOOR_FIGURES = """

@@ -248,7 +248,7 @@ def test_events_stretched_to_the_measured_lag_settle_a_long_dead_time(tmp_path):
 
 def test_events_set_from_the_answer_time_settle_a_dead_time_at_once(tmp_path):
     """Behind 10 samples of dead time the first move is answered 11 samples later: the event
-    period doubles twice to cover that (160 ms), the lead takes the 100 ms, and the step
+    period doubles twice to be longer than that (160 ms), the lead takes the 100 ms, and the step
     settles in 4.2 s with IAE 55 and control TV 4.8; searching through the dead time on
     40 ms events instead (answer_stretch = false) it limit-cycles for seconds (7.2 s, IAE
     265, TV 48).  On welding-ramp-up's ramp the timed period ends the ramp 0.16 % of its
@@ -285,11 +285,11 @@ def test_the_drift_keeps_its_time_constant_when_events_cover_a_dead_time(tmp_pat
 
 
 def test_the_answer_time_is_not_timed_under_noise():
-    """With measurement noise the time to a significant answer is the signal-to-noise
-    ratio's, not the plant's (timed, sigma 2 K/s on welding-ramp-up gave 40 samples and a 16x
-    period): the answer stretch stays off, and the noisy runs are those of
-    answer_stretch = false, sample for sample; noise-free, the nominal plant answers its
-    first move at once and nothing is stretched either."""
+    """Any change beyond rounding is the answer, so a noisy output answers the first move
+    at its first sample and nothing is stretched: the noisy runs are those of
+    answer_stretch = false, sample for sample (a threshold at the noise had timed the
+    signal-to-noise ratio instead of the plant: sigma 2 K/s on welding-ramp-up gave 40
+    samples and a 16x period); noise-free, the nominal plant answers at once too."""
     for name, sets in (("welding-step", ["welding.noise_std=2.0"]),
                        ("welding-ramp-up", ["welding.noise_std=2.0"]),
                        ("welding-step", [])):
