@@ -497,6 +497,10 @@ class RCSMFLC(_RCBase):
             self._moved = 0.0
             return self.u
         target = self._shift(self.mode)
+        if (target - self.u) * self.mode < 0:
+            # the universe, fitted against an actuator limit, left u beyond its outermost
+            # operating point, where the rule base's step points back: step toward the limit
+            target = min(max(self.u + self.mode * self.delta, self.u_min), self.u_max)
         self._moved = abs(target - self.u)
         self._cold = False
         return target

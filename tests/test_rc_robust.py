@@ -318,6 +318,23 @@ def test_stretched_events_let_a_ramp_be_tracked_through_a_dead_time(tmp_path):
     assert ramp(["controller.stretch_events=0"])[1] > 0.10
 
 
+def test_a_decrease_near_the_actuator_limit_never_raises_the_input(tmp_path):
+    """The welding model's numerator x30 with its slow pole at 0.99 (a DC gain of 3568
+    (K/s)/kW, 120x nominal: the plant-robustness sweep's corner) needs 0.014 kW, 0.14 % of the
+    torch; the first steps overshoot. The universe, fitted against the torch's lower
+    limit, then leaves u below its lowest operating point, where the rule base's decrease
+    points up: without the step toward the limit u climbed to 0.714 kW and stayed while y
+    ran away to 2548 K/s (u rose 48 times with y over 100 K/s above the set-point); with it
+    y peaks at 192 K/s and u never rises while y is that far above."""
+    pole = 0.99
+    num = [30.0 * c for c in NUM]
+    path = _welding_variant(tmp_path, "hot", num, [1.0, -(pole + 0.63), pole * 0.63])
+    tr = run(scenarios.load(path)).trace
+    e = tr.y - tr.y_d
+    assert tr.y.max() < 300.0
+    assert not np.any((np.diff(tr.u) > 1e-9) & (e[1:] > 100.0))
+
+
 def test_the_measured_lag_gives_a_slow_plant_the_lead_it_needs(tmp_path):
     """The welding model with its slow pole at 0.99 (a 1 s time constant, 8x the default
     lead): with the lead raised to the shortest lag measured after its crossings it settles;
