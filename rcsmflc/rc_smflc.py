@@ -58,9 +58,11 @@ error instead of the present one.  Each remedy is a named parameter of :class:`R
     move, the samples until the output leaves where it was are the plant's dead time plus
     one.  Events shorter than that judge moves the plant has not yet seen (the exponential
     search winds up through the dead time), so the period doubles until it is longer than
-    the answer time, and the dead time is added to the lead.  Any change beyond rounding is an answer: a noisy
-    output answers at once and is never stretched, because under noise the time to a
-    *significant* answer measures the signal-to-noise ratio, not the plant;
+    the answer time, and the dead time is added to the lead; until the answer comes (for
+    at most ``ANSWER_WAIT_EVENTS`` events), the law makes no second move.  Any change
+    beyond rounding is an answer: a noisy output answers at once and is never stretched,
+    because under noise the time to a *significant* answer measures the signal-to-noise
+    ratio, not the plant;
 ``interpolate``
     each event's change of u is spread over the period's samples (u changes at every
     sample, as the design asks, instead of in steps the inner loop reacts to);
@@ -306,6 +308,10 @@ MOVING_CYCLE_RATIO = 1.0
 NEW_EXCURSION_RATIO = 2.0
 #: the lead follows the shortest of this many last lag measurements
 LAG_WINDOW = 5
+#: events the law waits, after its first move, for the plant's answer (``answer_stretch``)
+#: before it searches on without it (a move below a deadband, a stuck output); 0.64 s at
+#: the shipped 40 ms, 4x the answer of the 10-sample dead time the welding family has
+ANSWER_WAIT_EVENTS = 16
 #: events lengthened to cover a dead time (``answer_stretch``) raise ramp_drift's weight per
 #: event with them, so the drift's time constant in seconds is kept (False: kept per event)
 DRIFT_KEEPS_SECONDS = True
@@ -366,7 +372,7 @@ class RCSMFLC(_RCBase):
         self._unmoved = p.answer_stretch
         self._awaiting = self._answer_due = False
         self._y_ref = self._answer_thr = 0.0
-        self._waited = 0
+        self._waited = self._waited_events = 0
         self._dead_s = 0.0  # the dead time measured, s (added to the lead)
         self.answer_samples = 0
         self._ebar_prev = math.nan
@@ -460,6 +466,16 @@ class RCSMFLC(_RCBase):
             self.events += 1
             self._moved = 0.0
             return self.u
+        if self._awaiting:
+            self._waited_events += 1
+            if self._waited_events <= ANSWER_WAIT_EVENTS:
+                # the plant has not answered the first move yet: the error says nothing of
+                # the law's action, so no second move (``answer_stretch``) winds up the
+                # dead time
+                self.events += 1
+                self._moved = 0.0
+                return self.u
+            self._awaiting = False  # no answer at all: searched as before, nothing timed
         self.mode = -side  # eq. (46): b_hat = 1 > 0, so u rises when y is predicted below y_d
         self._since += 1
         self._peak = max(self._peak, abs(ebar))

@@ -247,12 +247,13 @@ def test_events_stretched_to_the_measured_lag_settle_a_long_dead_time(tmp_path):
 
 
 def test_events_set_from_the_answer_time_settle_a_dead_time_at_once(tmp_path):
-    """Behind 10 samples of dead time the first move is answered 11 samples later: the event
-    period doubles twice to be longer than that (160 ms), the lead takes the 100 ms, and the step
-    settles in 4.2 s with IAE 55 and control TV 4.8; searching through the dead time on
-    40 ms events instead (answer_stretch = false) it limit-cycles for seconds (7.2 s, IAE
-    265, TV 48).  On welding-ramp-up's ramp the timed period ends the ramp 0.16 % of its
-    span behind, against 3.1 %."""
+    """Behind 10 samples of dead time the first move is answered 11 samples later: the law
+    makes no second move until then, the event period doubles twice to be longer than that
+    (160 ms) and the lead takes the 100 ms, and the step settles in 2.8 s with IAE 57 and
+    control TV 1.7; searching through the dead time on 40 ms events instead
+    (answer_stretch = false) it limit-cycles for seconds (6.5 s, IAE 286, TV 48).  On
+    welding-ramp-up's ramp the timed period ends the ramp 0.06 % of its span behind, against
+    3.0 %."""
     step = _delayed_welding(tmp_path, 10)
     off = ["controller.answer_stretch=false"]
     on_s, off_s = _summary(step)["phases"][0], _summary(step, off)["phases"][0]
@@ -270,9 +271,9 @@ def test_events_set_from_the_answer_time_settle_a_dead_time_at_once(tmp_path):
 
 def test_the_drift_keeps_its_time_constant_when_events_cover_a_dead_time(tmp_path, monkeypatch):
     """Events stretched 4x for a 10-sample dead time make the ramp drift's weight per event
-    4x (its time constant stays 2 s): the ramp ends 0.16 % of its span behind; with the
+    4x (its time constant stays 2 s): the ramp ends 0.06 % of its span behind; with the
     weight per event kept (ramp_drift's 0.02), the drift learns 4x slower in time and the
-    ramp ends 0.79 % behind, 5x more."""
+    ramp ends 0.69 % behind, 12x more."""
     ramp = _delayed_welding(tmp_path, 10, RAMP)
 
     def behind():

@@ -13,6 +13,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from rcsmflc import controller as controllers
+from rcsmflc import rc_smflc
 from rcsmflc.rc_smflc import next_mode
 
 DT = 0.02
@@ -178,8 +179,10 @@ def test_robust_holds_u_while_the_actuator_saturates_that_way(anti_windup, moves
 def test_robust_widens_its_search_while_the_prediction_does_not_shrink():
     """Exponential search: a predicted error that keeps its sign without shrinking doubles
     delta at every event after the first (0.01 -> 0.64 in 7 events), so u travels 17x as far
-    as with expand_factor = 1 (1.275 against 0.075)."""
-    kw = dict(u0=0.0, event_period_s=0.01, universe_lo=0.0, universe_hi=0.07)
+    as with expand_factor = 1 (1.275 against 0.075).  (No plant answers here: the wait for
+    the first move's answer, answer_stretch, is off.)"""
+    kw = dict(u0=0.0, event_period_s=0.01, universe_lo=0.0, universe_hi=0.07,
+              answer_stretch=False)
     ctl, flat = robust(**kw), robust(expand_factor=1.0, **kw)
     for _ in range(7):
         ctl.update(0.0, 100.0, 0.0, 0)  # a constant error: sigma never shrinks
@@ -187,6 +190,24 @@ def test_robust_widens_its_search_while_the_prediction_does_not_shrink():
     assert ctl.expansions == 6
     assert ctl.delta == pytest.approx(0.01 * 2 ** 6, rel=1e-9)
     assert ctl.u > 15 * flat.u
+
+
+def test_robust_waits_for_the_first_moves_answer_then_searches_on_without_it():
+    """After its first move the law makes no second one while the output has not moved at
+    all (a dead time: the error says nothing yet of the law's action), for at most
+    ANSWER_WAIT_EVENTS events; an output that never answers is then searched as before,
+    widening at every event, and nothing is stretched."""
+    ctl = robust(u0=0.0, event_period_s=0.01, universe_lo=0.0, universe_hi=0.07)
+    ctl.update(0.0, 100.0, 0.0, 0)  # the first event: the first move
+    first = ctl.u
+    assert first > 0.0
+    for _ in range(rc_smflc.ANSWER_WAIT_EVENTS):
+        ctl.update(0.0, 100.0, 0.0, 0)
+    assert ctl.u == first and ctl.expansions == 0
+    for _ in range(3):
+        ctl.update(0.0, 100.0, 0.0, 0)
+    assert ctl.u > first and ctl.expansions >= 2
+    assert ctl.answer_samples == 0 and ctl.stretches == 0
 
 
 def _first_order(ctl, tau_s, gain, y_d, steps, dt=0.01):
