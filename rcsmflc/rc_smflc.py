@@ -356,9 +356,8 @@ class RCSMFLC(_RCBase):
         self._set_universe(*self._initial_universe(p.initial_width_frac * span))
         self._min_width = p.n_subsets * p.min_delta_frac * span
         self._m = max(1, round(p.event_period_s / self.dt_s))
-        period_s = self._m * self.dt_s
-        # the mean of a period is half a period old
-        self._k0 = self._k = (p.lead_s + 0.5 * period_s) / period_s
+        self._dead_s = 0.0  # the dead time measured, s (added to the lead: answer_stretch)
+        self._k0 = self._k = self._lead_events()
         self._lags: deque[int] = deque(maxlen=LAG_WINDOW)
         self._sum = self._sq = 0.0
         self._moving = False
@@ -373,7 +372,6 @@ class RCSMFLC(_RCBase):
         self._awaiting = self._answer_due = False
         self._y_ref = self._answer_thr = 0.0
         self._waited = self._waited_events = 0
-        self._dead_s = 0.0  # the dead time measured, s (added to the lead)
         self.answer_samples = 0
         self._ebar_prev = math.nan
         self._sem_prev = 0.0
@@ -526,10 +524,7 @@ class RCSMFLC(_RCBase):
         by the drift learnt so far; the drift then learns this event's whole move."""
         d = self._drift
         if d:
-            self.universe_lo += d
-            self.universe_hi += d
-            self._u_side[1] += d
-            self._u_side[-1] += d
+            self._move_bracket(d)
         out = min(max(target + d, self.u_min), self.u_max)
         self._drift = d + self._drift_weight * (out - self.u - d)
         return out
@@ -539,11 +534,15 @@ class RCSMFLC(_RCBase):
         ends step back by the lead the ramp had built, the drift per event times the lead
         of sigma in events."""
         back = self._k * self._drift
-        self.universe_lo -= back
-        self.universe_hi -= back
-        self._u_side[1] -= back
-        self._u_side[-1] -= back
+        self._move_bracket(-back)
         return min(max(target - back, self.u_min), self.u_max)
+
+    def _move_bracket(self, d: float) -> None:
+        """The universe and the bracket's ends (the last u either side) moved by ``d``."""
+        self.universe_lo += d
+        self.universe_hi += d
+        self._u_side[1] += d
+        self._u_side[-1] += d
 
     def _watch_answer(self, y: float) -> None:
         """``answer_stretch``, per sample after the first move until y leaves where it was:
@@ -566,16 +565,20 @@ class RCSMFLC(_RCBase):
         # keeps its time constant in seconds, so its weight per event grows with the period
         if DRIFT_KEEPS_SECONDS:
             self._drift_weight = min(1.0, self.p.ramp_drift * self._m / m)
-        period_s = self._m * self.dt_s
-        self._k0 = (self.p.lead_s + self._dead_s + 0.5 * period_s) / period_s
+        self._k0 = self._lead_events()
         self._k = max(self._k0, self._k)
+
+    def _lead_events(self) -> float:
+        """The lead of sigma in events, at least: ``lead_s`` and the dead time measured, plus
+        half a period (the mean of a period is half a period old)."""
+        period_s = self._m * self.dt_s
+        return (self.p.lead_s + self._dead_s + 0.5 * period_s) / period_s
 
     def _stretch(self) -> None:
         """The event period doubles; the lead (in events) and the lag measured follow."""
         self._m *= 2
         self._drift *= 2.0  # a move per event: the same rate of u
-        period_s = self._m * self.dt_s
-        self._k0 = (self.p.lead_s + self._dead_s + 0.5 * period_s) / period_s
+        self._k0 = self._lead_events()
         self._k = max(self._k0, 0.5 * self._k)
         self._lags.clear()
         self.lag_events = max(1.0, 0.5 * self.lag_events)

@@ -105,15 +105,14 @@ import json, sys
 sys.path.insert(0, "tools")
 import welding_bound as tool
 from rcsmflc import scenario as scenarios
-from rcsmflc.runner import discrete_plant, run
+from rcsmflc.runner import discrete_plant
 scn = scenarios.load("welding-step")
 plant = discrete_plant(scn)
 y_d, dt, u_max = scn.phases[0].end, scn.welding.sample_period_s, scn.welding.u_max
 u_star = y_d / plant.dc_gain
 h = tool.impulse_response(plant, tool.FLOOR_HORIZON)
 u, claimed = tool.least_iae(h, y_d, dt, 0.0, u_max, u_star)
-sets = ["controller.playback.inputs=" + repr([round(float(v), 12) for v in u])]
-replayed = run(scenarios.load("welding-step", sets, "playback")).summary["phases"][0]["iae"]
+replayed = tool.replayed_iae(u)
 capped, capped_iae = tool.least_iae(h, y_d, dt, 0.0, u_star, u_star)
 print(json.dumps({"h_min": float(h.min()), "claimed": claimed, "replayed": replayed,
                   "capped_off_u_star": float(abs(capped - u_star).max()),

@@ -81,9 +81,6 @@ class OracleParams:
     event_period_s: float = 0.04
     drop_samples: int = 0
 
-    def validate(self) -> None:
-        pass
-
 
 @register
 class OracleSearch(Controller):
@@ -132,9 +129,6 @@ class PlaybackParams:
     """An input sequence, then its last value held."""
 
     inputs: list[float] = field(default_factory=lambda: [0.0])
-
-    def validate(self) -> None:
-        pass
 
 
 @register
@@ -185,6 +179,13 @@ def least_iae(h: np.ndarray, y_d: float, dt_s: float, u_lo: float, u_hi: float,
     return res.x[:n], float(res.fun)
 
 
+def replayed_iae(u: np.ndarray) -> float:
+    """welding-step's IAE with the input sequence ``u`` played back (:class:`Playback`)
+    through the real plant and metrics."""
+    return _phase([f"controller.playback.inputs={[round(float(v), 12) for v in u]!r}"],
+                  "playback")["iae"]
+
+
 def floor() -> str:
     scn = scenarios.load(SCENARIO)
     plant = discrete_plant(scn)
@@ -198,9 +199,7 @@ def floor() -> str:
 
     def replay(u_hi: float) -> tuple[float, float]:
         u, _ = least_iae(h, y_d, w.sample_period_s, w.u_min, u_hi, u_star)
-        p = _phase([f"controller.playback.inputs={[round(float(v), 12) for v in u]!r}"],
-                   "playback")
-        return p["iae"], float(u.max())
+        return replayed_iae(u), float(u.max())
 
     out = [f"### The least IAE of any input on {SCENARIO} (linear programme, replayed)", "",
            f"u* = {u_star:.4g} kW; the impulse response's least sample {h.min():.3g} (> 0: "
