@@ -257,9 +257,9 @@ def test_events_set_from_the_answer_time_settle_a_dead_time_at_once(tmp_path):
     step = _delayed_welding(tmp_path, 10)
     off = ["controller.answer_stretch=false"]
     on_s, off_s = _summary(step)["phases"][0], _summary(step, off)["phases"][0]
-    assert on_s["settling_time_s"] is not None and on_s["settling_time_s"] < 5.0
+    assert on_s["settling_time_s"] is not None and on_s["settling_time_s"] < 4.0
     assert off_s["settling_time_s"] > 6.0
-    assert off_s["iae"] > 4.0 * on_s["iae"] and off_s["control_tv"] > 5.0 * on_s["control_tv"]
+    assert off_s["iae"] > 4.0 * on_s["iae"] and off_s["control_tv"] > 10.0 * on_s["control_tv"]
     ramp = _delayed_welding(tmp_path, 10, RAMP)
 
     def behind(sets):
