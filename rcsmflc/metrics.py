@@ -19,8 +19,10 @@ last second (its final error, whether it ends in the band) is on its own constan
     10 % -> 90 % of a set-point change within the phase (None when the set-point does not
     change, or the output never gets there);
 ``settling_time_s``
-    time from the phase start after which |e| stays within the band until the phase ends
-    (None if the last sample is outside the band);
+    time from the phase start after which |e| stays within the band until the phase ends;
+    None unless |e| is within the band over the whole final window (the one
+    ``final_abs_error`` averages): an output that cycles through the band is not settled
+    because the phase happens to end while it is inside;
 ``final_abs_error``
     mean |e| over the phase's last second (continuous-time plants) or last 10 % of its
     samples (discrete plants);
@@ -91,17 +93,17 @@ def phase_metrics(t_s: np.ndarray, y: np.ndarray, y_d: np.ndarray, u: np.ndarray
         "setpoint_start": float(y_d[a]),
         "setpoint_end": float(y_d[b - 1]),
     }
+    if discrete:
+        w = max(1, round(0.1 * n))
+    else:
+        w = max(1, min(n, round(1.0 / dt_s)))
     inside = ae <= span.band
-    if inside[-1]:
+    if inside[-w:].all():
         outside = np.flatnonzero(~inside)
         first_in = 0 if outside.size == 0 else int(outside[-1]) + 1
         out["settling_time_s"] = float(t[first_in] - t0)
     else:
         out["settling_time_s"] = None
-    if discrete:
-        w = max(1, round(0.1 * n))
-    else:
-        w = max(1, min(n, round(1.0 / dt_s)))
     out["final_abs_error"] = float(np.mean(ae[-w:]))
     out["max_abs_error"] = float(np.max(ae))
     out["iae"] = float(np.sum(ae) * dt_s)

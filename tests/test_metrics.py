@@ -1,4 +1,4 @@
-"""The phase definition of :mod:`rcsmflc.metrics` on a real rover run (SPEC §3)."""
+"""The phase definitions of :mod:`rcsmflc.metrics` on real runs (SPEC §3)."""
 
 from __future__ import annotations
 
@@ -7,6 +7,7 @@ import pytest
 
 from rcsmflc import scenario as scenarios
 from rcsmflc.metrics import terrain_phase_starts
+from rcsmflc.welding import DEN, NUM
 from rcsmflc.rover_run import build_profile
 from rcsmflc.runner import run
 
@@ -41,3 +42,41 @@ def test_terrain_phase_starts_are_the_first_samples_at_or_past_each_blend():
     start (the first phase at sample 0), and a segment never reached starts at the end."""
     x = np.array([0.5, 1.0, 1.5, 2.0, 2.5])
     assert terrain_phase_starts(x, [0.0, 1.2, 2.0, 9.0]) == [0, 2, 3, 5]
+
+
+#: the welding model with 30x its gain under a PI (kp 0.0426, ki 0.273) that holds every other
+#: cell of the welding family: the torch bottoms out at 0 kW and the loop cycles above the
+#: set-point, e between 0.63 and 3.98 K/s (band 1 K/s) with a period of about 0.7 s
+CYCLING_PI = f"""plant = "lti"
+phases = [{{ name = "step", duration_s = 15.0, start = 50.0, end = 50.0 }}]
+[lti]
+sample_period_s = 0.01
+u_min = 0.0
+u_max = 10.0
+num = {[30.0 * c for c in NUM]!r}
+den = {list(DEN)!r}
+[controller]
+name = "pid"
+[controller.pid]
+tuning = "manual"
+kp = 0.0426
+ki = 0.273
+[metrics]
+band_rel = 0.02
+"""
+
+
+def test_a_loop_that_cycles_through_the_band_has_not_settled_when_it_ends_inside(tmp_path):
+    """A limit cycle whose last sample happens to fall inside the band is not settled: the
+    phase is settled only if |e| stays in the band over the whole final window (its last
+    10 %, where final |e| is 2.26 K/s against a 1 K/s band); judged by the last sample alone,
+    this run read "settled at 14.98 s" and converged."""
+    path = tmp_path / "cycling.toml"
+    path.write_text(CYCLING_PI, encoding="utf-8")
+    r = run(scenarios.load(str(path)))
+    phase = r.summary["phases"][0]
+    e = np.abs(r.trace.y - r.trace.y_d)
+    assert e[-1] <= 1.0 < e[-150:].max()  # ends inside the band, cycles out of it
+    assert phase["final_abs_error"] > 2.0
+    assert phase["settling_time_s"] is None
+    assert not r.summary["converged"]
