@@ -80,6 +80,15 @@ error instead of the present one.  Each remedy is a named parameter of :class:`R
     H du/dt, so u, its universe and the bracket's ends step back by the drift per event
     times the lead of sigma in events (the law's estimate of H), instead of the hold's search
     undoing it;
+``ramp_lag_id``
+    the plant's lag identified on a followed ramp, the one stretch of data in which the
+    input has moved enough to show it: per event the period means of y and u, and at the
+    ramp's stop the least-squares fit ``ybar_{j+1} = a ybar_j + b ubar_j + c`` over them
+    gives the lag ``-T / ln a`` (a first-order lag's; for a slower plant the lags measured
+    after crossings, which ``lag_lead`` follows, are the search's, not the plant's).  When
+    it exceeds the lead of sigma more than ``LAG_ID_RATIO`` times, the lead becomes it: the
+    take-back uses it, and so do the hold's search and later ramps (the lead is kept on a
+    plant it roughly fits, for which it was chosen);
 ``ramp_first_frac``
     a set-point that starts to move while the law has not yet moved asks for u to follow at
     the ramp's rate, not for a step (the error starts at 0): the first universe is this
@@ -150,7 +159,7 @@ class RCParams:
         ``initial_width_frac`` of the actuator range around the initial output (robust law).
     event_period_s, lead_s, noise_sigmas, expand_factor, landing, bracket_margin,
     lag_refractory, lag_lead, stretch_events, max_stretches, answer_stretch, interpolate,
-    anti_windup, ramp_drift, ramp_takeback, ramp_first_frac, min_delta_frac :
+    anti_windup, ramp_drift, ramp_takeback, ramp_lag_id, ramp_first_frac, min_delta_frac :
         The robust law's remedies (see the module docstring).
     initial_width_frac : float
         The robust law's first universe, as a fraction of the actuator range.
@@ -178,6 +187,7 @@ class RCParams:
     anti_windup: bool = True
     ramp_drift: float = 0.02
     ramp_takeback: bool = True
+    ramp_lag_id: bool = True
     ramp_first_frac: float = 0.25
     initial_width_frac: float = 0.1
     min_delta_frac: float = 1e-6
@@ -318,6 +328,15 @@ DRIFT_KEEPS_SECONDS = True
 #: a predicted error below this fraction of |y_d| is rounding, not information: a plant
 #: started at rest on its set-point reads 1e-14 off it, and a move then kicked it
 ROUNDING_REL = 1e-12
+#: ``ramp_lag_id``: the identified lag replaces the lead only beyond this many times it
+#: (the lead the law has is kept on a plant it roughly fits).  Measured on the welding
+#: family's ramps: the nominal plant's fit is 2.4x its lead, gain x30's 2.15x, the 0.99
+#: pole's 4.3x.  With no gate most holds settle sooner (welding-ramp-down's in 0.11 s, not
+#: 0.48) but some get worse (gain x30 ramp-down's hold IAE 0.41 -> 0.55), so the lead is
+#: replaced only where it is decisively short
+LAG_ID_RATIO = 3.0
+#: ``ramp_lag_id``: events of a followed ramp the fit needs
+LAG_ID_MIN_EVENTS = 20
 
 
 @register
@@ -339,7 +358,9 @@ class RCSMFLC(_RCBase):
        the plant has not yet answered the last crossing (``lag_refractory``);
     5. the rule base (eq. 45) moves u by one subset of the universe placed ahead of u.
     6. on a moving set-point, once it has crossed, the target moves on by the drift learnt
-       from the law's own moves (``ramp_drift``).
+       from the law's own moves (``ramp_drift``), and the plant's lag is fitted on the
+       period means (``ramp_lag_id``); when it stops, the lead the ramp built is taken
+       back (``ramp_takeback``).
 
     ``events`` counts the events, ``crossings`` the crossings of sigma = 0, ``expansions``
     the search's widenings, ``stretches`` the doublings of the event period; ``lag_events`` is
@@ -357,9 +378,13 @@ class RCSMFLC(_RCBase):
         self._min_width = p.n_subsets * p.min_delta_frac * span
         self._m = max(1, round(p.event_period_s / self.dt_s))
         self._dead_s = 0.0  # the dead time measured, s (added to the lead: answer_stretch)
+        self._ramp_lag_s = 0.0  # ramp_lag_id: the lag identified on the last ramp, s
         self._k0 = self._k = self._lead_events()
         self._lags: deque[int] = deque(maxlen=LAG_WINDOW)
         self._sum = self._sq = 0.0
+        self._ysum = self._usum = 0.0
+        self._id = [0.0] * 9  # ramp_lag_id: sums of the event-wise regression
+        self._id_prev = (math.nan, math.nan)
         self._moving = False
         self._e_last = math.nan
         self._left = self._m
@@ -397,6 +422,7 @@ class RCSMFLC(_RCBase):
         if self._awaiting:
             self._watch_answer(y)
         self._sum += e
+        self._ysum += y
         d = e - self._e_last
         self._e_last = e
         if d == d:
@@ -408,22 +434,30 @@ class RCSMFLC(_RCBase):
             if self._du:
                 # between two values within the limits: the ramp needs no clip
                 self.u += self._du
+            self._usum += self.u
             return self.u
         m = self._m
         ebar = self._sum / m
         # noise from successive differences: a smooth trend within the period is not noise
         sem = math.sqrt(0.5 * self._sq) / m
         moving = self._moving
-        self._sum = self._sq = 0.0
+        ybar, ubar = self._ysum / m, (self._usum + self.u) / m
+        self._sum = self._sq = self._ysum = self._usum = 0.0
         self._moving = False
         self._limit(self.u + self._du)  # the ramp's end: exactly the last event's value
         target = self._event(ebar, sem, moving, saturation, abs(y_d))
         if moving and self.p.ramp_drift and self.crossings:
+            if self.p.ramp_lag_id:
+                self._identify(ybar, ubar)
             target = self._follow(target)
         else:
             if self._drift and self.p.ramp_takeback:
+                if self.p.ramp_lag_id:
+                    self._identified_lag()
                 target = self._take_back(target)
             self._drift = 0.0
+            self._id = [0.0] * 9
+            self._id_prev = (math.nan, math.nan)
         if self._answer_due:
             self._answer_due = False
             self._set_from_answer()
@@ -537,6 +571,48 @@ class RCSMFLC(_RCBase):
         self._move_bracket(-back)
         return min(max(target - back, self.u_min), self.u_max)
 
+    def _identify(self, ybar: float, ubar: float) -> None:
+        """``ramp_lag_id``, per event on a followed ramp: the sums of the least-squares fit of
+        ``ybar_{j+1} = a ybar_j + b ubar_j + c`` (the period means of y and u)."""
+        yp, up = self._id_prev
+        self._id_prev = (ybar, ubar)
+        if yp != yp:
+            return
+        s = self._id
+        s[0] += 1.0
+        s[1] += yp
+        s[2] += up
+        s[3] += ybar
+        s[4] += yp * yp
+        s[5] += up * up
+        s[6] += yp * up
+        s[7] += yp * ybar
+        s[8] += up * ybar
+
+    def _identified_lag(self) -> None:
+        """``ramp_lag_id``, at the ramp's stop: the lag of the fit, ``-T / ln a``; if it is more
+        than ``LAG_ID_RATIO`` times the lead of sigma, the lead becomes it (for the take-back
+        and the hold after it, and the ramps after)."""
+        n, sy, su, sy1, syy, suu, syu, syy1, suy1 = self._id
+        if n < LAG_ID_MIN_EVENTS:
+            return
+        # centred normal equations of (a, b)
+        cyy, cuu, cyu = syy - sy * sy / n, suu - su * su / n, syu - sy * su / n
+        cyy1, cuy1 = syy1 - sy * sy1 / n, suy1 - su * sy1 / n
+        det = cyy * cuu - cyu * cyu
+        if not det > 1e-12 * cyy * cuu:  # no excitation beyond the ramp itself: no fit
+            return
+        a = (cyy1 * cuu - cuy1 * cyu) / det
+        if not 0.0 < a < 1.0:
+            return
+        period_s = self._m * self.dt_s
+        # a lag longer than the ramp it was fitted on is not resolved by it
+        lag_s = min(-period_s / math.log(a), n * period_s)
+        if lag_s + 0.5 * period_s > LAG_ID_RATIO * self._k * period_s:
+            self._ramp_lag_s = min(lag_s, MAX_EVENT_PERIOD_S)  # lead_s's bound
+            self._k0 = self._lead_events()
+            self._k = max(self._k0, self._k)
+
     def _move_bracket(self, d: float) -> None:
         """The universe and the bracket's ends (the last u either side) moved by ``d``."""
         self.universe_lo += d
@@ -572,7 +648,8 @@ class RCSMFLC(_RCBase):
         """The lead of sigma in events, at least: ``lead_s`` and the dead time measured, plus
         half a period (the mean of a period is half a period old)."""
         period_s = self._m * self.dt_s
-        return (self.p.lead_s + self._dead_s + 0.5 * period_s) / period_s
+        lead_s = max(self.p.lead_s + self._dead_s, self._ramp_lag_s)
+        return (lead_s + 0.5 * period_s) / period_s
 
     def _stretch(self) -> None:
         """The event period doubles; the lead (in events) and the lag measured follow."""
@@ -581,6 +658,8 @@ class RCSMFLC(_RCBase):
         self._k0 = self._lead_events()
         self._k = max(self._k0, 0.5 * self._k)
         self._lags.clear()
+        self._id = [0.0] * 9  # the fit is per event period
+        self._id_prev = (math.nan, math.nan)
         self.lag_events = max(1.0, 0.5 * self.lag_events)
         self.stretches += 1
 

@@ -204,15 +204,21 @@ def test_the_lead_of_sigma_is_what_settles_a_lagging_plant():
 STEP = '[{ name = "step", duration_s = 15.0, start = 50.0, end = 50.0 }]'
 RAMP = ('[{ name = "ramp", duration_s = 10.0, start = 0.0, end = 80.0 }, '
         '{ name = "hold", duration_s = 5.0, end = 80.0 }]')
+#: welding-ramp-down's set-points: 10 s at rest on 80 K/s, 80 -> 20 K/s in 10 s, 5 s hold
+RAMP_DOWN = ('[{ name = "preheat", duration_s = 10.0, start = 80.0, end = 80.0 }, '
+             '{ name = "ramp-down", duration_s = 10.0, start = 80.0, end = 20.0 }, '
+             '{ name = "hold", duration_s = 5.0, end = 20.0 }]')
 
 
-def _welding_variant(tmp_path, name: str, num, den, phases: str = STEP) -> str:
-    """welding-step's step (or welding-ramp-up's ramp and hold: ``RAMP``) on the welding
-    model with other coefficients (an lti scenario)."""
+def _welding_variant(tmp_path, name: str, num, den, phases: str = STEP,
+                     y0: float = 0.0) -> str:
+    """welding-step's step (or welding-ramp-up's ramp and hold: ``RAMP``; ``RAMP_DOWN``,
+    from rest at ``y0`` = 80) on the welding model with other coefficients (an lti
+    scenario)."""
     path = tmp_path / f"{name}.toml"
     path.write_text(
         f'plant = "lti"\nphases = {phases}\n'
-        f"[lti]\nsample_period_s = 0.01\nu_min = 0.0\nu_max = 10.0\n"
+        f"[lti]\nsample_period_s = 0.01\nu_min = 0.0\nu_max = 10.0\ny0 = {y0!r}\n"
         f"num = {list(num)!r}\nden = {list(den)!r}\n"
         '[controller]\nname = "rcsmflc"\n[metrics]\nband_rel = 0.02\n')
     return str(path)
@@ -345,3 +351,27 @@ def test_the_measured_lag_gives_a_slow_plant_the_lead_it_needs(tmp_path):
     path = _welding_variant(tmp_path, "slow", num, [1.0, -(pole + 0.63), pole * 0.63])
     assert _summary(path)["converged"]
     assert not _summary(path, ["controller.lag_lead=false"])["converged"]
+
+
+def test_the_lag_identified_on_a_ramp_settles_a_slow_plants_hold(tmp_path):
+    """The welding model with its slow pole at 0.99 (a 1 s lag, 4x the lead of sigma) on
+    welding-ramp-down's set-points: the fit of the period means over the ramp gives the lag
+    (0.99 s), and the take-back and the hold's lead from it settle the hold (2.7 s,
+    final |e| 0.06 K/s); with the lead's own estimate (ramp_lag_id = false) the take-back
+    is a fifth of the lead the ramp built and the hold's search cycles with a 2.5 s period,
+    not settled after 5 s (final |e| 0.67 K/s, band 0.4)."""
+    pole = 0.99
+    num = [c * (1 - pole) / (1 - 0.96) for c in NUM]  # the same DC gain
+    path = _welding_variant(tmp_path, "slow-down", num, [1.0, -(pole + 0.63), pole * 0.63],
+                            RAMP_DOWN, y0=80.0)
+
+    def hold(sets):
+        s = _summary(path, sets)
+        return s, s["phases"][-1]
+
+    on, on_hold = hold([])
+    off, off_hold = hold(["controller.ramp_lag_id=false"])
+    assert on_hold["name"] == "hold"
+    assert on["converged"] and on_hold["settling_time_s"] is not None
+    assert on_hold["final_abs_error"] < 0.2
+    assert not off["converged"] and off_hold["settling_time_s"] is None
