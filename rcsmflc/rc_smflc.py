@@ -382,7 +382,8 @@ class RCSMFLC(_RCBase):
         self._k0 = self._k = self._lead_events()
         self._lags: deque[int] = deque(maxlen=LAG_WINDOW)
         self._sum = self._sq = 0.0
-        self._ysum = self._usum = 0.0
+        self._ysum = self._usum = 0.0  # ramp_lag_id: sums of y and u while moving
+        self._nsum = 0
         self._id = [0.0] * 9  # ramp_lag_id: sums of the event-wise regression
         self._id_prev = (math.nan, math.nan)
         self._moving = False
@@ -422,27 +423,32 @@ class RCSMFLC(_RCBase):
         if self._awaiting:
             self._watch_answer(y)
         self._sum += e
-        self._ysum += y
         d = e - self._e_last
         self._e_last = e
         if d == d:
             self._sq += d * d
         if yd_rate:
             self._moving = True
+            # ramp_lag_id's period means: y and the input it answers (u before this
+            # sample's move), on a moving set-point only (the rover's loop never pays)
+            self._ysum += y
+            self._usum += self.u
+            self._nsum += 1
         self._left -= 1
         if self._left:
             if self._du:
                 # between two values within the limits: the ramp needs no clip
                 self.u += self._du
-            self._usum += self.u
             return self.u
         m = self._m
         ebar = self._sum / m
         # noise from successive differences: a smooth trend within the period is not noise
         sem = math.sqrt(0.5 * self._sq) / m
         moving = self._moving
-        ybar, ubar = self._ysum / m, (self._usum + self.u) / m
+        n_mov = self._nsum
+        ybar, ubar = (self._ysum / n_mov, self._usum / n_mov) if n_mov else (0.0, 0.0)
         self._sum = self._sq = self._ysum = self._usum = 0.0
+        self._nsum = 0
         self._moving = False
         self._limit(self.u + self._du)  # the ramp's end: exactly the last event's value
         target = self._event(ebar, sem, moving, saturation, abs(y_d))
