@@ -46,6 +46,7 @@ ABLATIONS = {
     "anti_windup off": ["controller.anti_windup=false"],
     "ramp_drift off": ["controller.ramp_drift=0"],
     "ramp_takeback off": ["controller.ramp_takeback=false"],
+    "ramp_lag_id off": ["controller.ramp_lag_id=false"],
     "ramp_first_frac -> 1": ["controller.ramp_first_frac=1"],
     "min_delta_frac -> 1e-4": ["controller.min_delta_frac=1e-4"],
 }
@@ -105,7 +106,7 @@ def row(sets: list[str], seeds: int) -> list[str]:
         for p in a["phases"]:
             ramp = max(ramp, 100.0 * p["final_abs_error"] / 80.0)
             holds = holds and not (p["name"] == "hold" and p["settling_time_s"] is None)
-    fails = against_pi.welding_family_failures(["rcsmflc"], sets)["rcsmflc"]
+    fails = against_pi.family_failures("rcsmflc", sets, ("welding-step",))
     return [_f(iae), _f(tv), _f(dst), _f(n_st), _f(n_fin), _f(roll), _f(w_iae), _f(w_st),
             _f(ramp), "yes" if holds else "**no**", f"{len(fails)}" + (f" ({', '.join(fails)})"
                                                                      if fails else "")]

@@ -1,6 +1,7 @@
 """The RC-SMFLC laws against the tuned PI: the gap on the nominal plants, and plant families.
 
-    python tools/against_pi.py [--part gap|welding-family|ramp-family|rover-family|all] [--seeds N]
+    python tools/against_pi.py [--part gap|welding-family|ramp-family|fixed-pi|rover-family|all]
+                               [--seeds N]
 
 Prints Markdown tables (the ones in ``docs/results.md``), every figure from a full run through
 :func:`rcsmflc.runner.run` with the shipped settings: the RC-SMFLC laws with their defaults,
@@ -21,6 +22,13 @@ row.
     the same plants on welding-ramp-up's and welding-ramp-down's set-points: does each law
     track the ramp (SPEC §5: final |e| of the ramp within 1 % of its span) and settle the
     hold after it.
+``fixed-pi``
+    the PI a control engineer would tune for the whole welding family rather than for its
+    nominal plant: over a 41 x 41 log grid of (kp, ki), the gains that fail the fewest of the
+    12 step cells, and of all 36 (steps and both ramps), and among those the least
+    welding-step IAE; each such PI's welding-step figures and the cells it still fails,
+    beside the nominal least-IAE PI's and RC-SMFLC's; and the integral gains with which a PI
+    tracks the low-gain ramp and settles the high-gain step.  About 10 min.
 ``rover-family``
     payloads 0 / 50 / 100 % of the robot's mass (unknown to both laws: the PI keeps the
     nominal m_eff), the shipped robots, grades +15 % and -15 % after the flat.
@@ -35,6 +43,10 @@ import math
 import sys
 import tempfile
 from pathlib import Path
+
+import numpy as np
+
+import tune_pi
 
 from rcsmflc import scenario as scenarios
 from rcsmflc.plant import PlantFault
@@ -163,16 +175,6 @@ def welding_family_runs(laws, sets: list[str] | None = None,
     return out
 
 
-def welding_family_failures(laws, sets: list[str] | None = None) -> dict[str, list[str]]:
-    """The family plants on which each law does not converge (or fails)."""
-    fails: dict[str, list[str]] = {law: [] for law in laws}
-    for tag, runs in welding_family_runs(laws, sets):
-        for law, s in runs.items():
-            if isinstance(s, str) or not s["converged"]:
-                fails[law].append(tag)
-    return fails
-
-
 def _converged(s: dict) -> str:
     return "yes" if s["converged"] else "**no**"
 
@@ -195,19 +197,51 @@ def welding_family() -> str:
     return "\n".join(out + _family_rows(welding_family_runs(ALL), cell))
 
 
+RAMPS = ("welding-ramp-up", "welding-ramp-down")
+#: SPEC §5: a ramp is tracked when its final |e| is within this % of its span
+RAMP_TRACK_PCT = 1.0
+
+
+def ramp_of(base: str):
+    """The moving phase of the ramp scenario ``base`` and its span (output units)."""
+    ramp = next(ph for ph in scenarios.load(base).phases
+                if ph.start is not None and ph.start != ph.end)
+    return ramp, abs(ramp.end - ramp.start)
+
+
+def ramp_pct(s: dict, ramp, span: float) -> tuple[float, float]:
+    """The ramp phase's final |e| as % of its span, and its IAE."""
+    p = next(q for q in s["phases"] if q["name"] == ramp.name)
+    return 100.0 * p["final_abs_error"] / span, p["iae"]
+
+
+def family_failures(law: str, sets: list[str] | None = None,
+                    bases=("welding-step",) + RAMPS) -> list[str]:
+    """The cells of the welding family on ``bases`` that ``law`` fails: not converged, or (a
+    ramp) not tracked within :data:`RAMP_TRACK_PCT` of its span; labelled by the plant,
+    and by "plant / scenario" when there are several ``bases``."""
+    fails = []
+    for base in bases:
+        ramp = ramp_of(base) if base in RAMPS else None
+        for tag, runs in welding_family_runs([law], sets, base):
+            s = runs[law]
+            if isinstance(s, str) or not s["converged"] or (
+                    ramp and ramp_pct(s, *ramp)[0] > RAMP_TRACK_PCT):
+                fails.append(tag if len(bases) == 1
+                             else f"{tag.split(' (')[0]} / {base.removeprefix('welding-')}")
+    return fails
+
+
 def ramp_family() -> str:
     """The welding family on the two ramp scenarios: SPEC §5's tracking criterion per plant."""
     out = []
-    for base in ("welding-ramp-up", "welding-ramp-down"):
-        ws = scenarios.load(base)
-        ramp = next(ph for ph in ws.phases if ph.start is not None and ph.start != ph.end)
-        span = abs(ramp.end - ramp.start)
+    for base in RAMPS:
+        ramp, span = ramp_of(base)
 
         def cell(s: dict, ramp=ramp, span=span) -> str:
-            p = next(q for q in s["phases"] if q["name"] == ramp.name)
-            pct = 100.0 * p["final_abs_error"] / span
-            mark = "**" if pct > 1.0 else ""
-            return f"{_converged(s)} / {mark}{pct:.2g}{mark} / {p['iae']:.3g}"
+            pct, iae = ramp_pct(s, ramp, span)
+            mark = "**" if pct > RAMP_TRACK_PCT else ""
+            return f"{_converged(s)} / {mark}{pct:.2g}{mark} / {iae:.3g}"
 
         out += [f"### Welding family on {base} (ramp {ramp.start:g} -> {ramp.end:g} K/s in "
                 f"{ramp.duration_s:g} s, then hold; final |e| of the ramp as % of its span)", "",
@@ -216,6 +250,73 @@ def ramp_family() -> str:
                 "|---" * (len(ALL) + 1) + "|"]
         out += _family_rows(welding_family_runs(ALL, base=base), cell) + [""]
     return "\n".join(out).rstrip()
+
+
+#: the fixed-PI grid (``fixed-pi``): this many log-spaced kp and ki over tune_pi's ranges
+FIXED_PI_POINTS = 41
+#: the two cells that bound a fixed PI's integral gain from both sides
+LOW_GAIN_RAMP, HIGH_GAIN_STEP = "gain ×0.1 / ramp-up", "gain ×30 / step"
+
+
+def fixed_pi(points: int = FIXED_PI_POINTS) -> str:
+    """The best fixed PI for the family, not for the nominal plant: over a ``points`` x
+    ``points`` log grid of (kp, ki) (kd = 0), the gains that fail the fewest of the welding
+    family's 12 step cells, and of all 36 cells, and among those the least welding-step IAE;
+    and the integral gains that pass the low-gain ramp and the high-gain step."""
+    kps = np.logspace(*np.log10(tune_pi.KP_RANGE), points)
+    kis = np.logspace(*np.log10(tune_pi.KI_RANGE), points)
+    grid = [(float(kp), float(ki), family_failures("pid", _pi_sets(kp, ki)))
+            for kp in kps for ki in kis]
+
+    def fewest(count):
+        n = min(count(f) for _, _, f in grid)
+        return min(((kp, ki) for kp, ki, f in grid if count(f) == n),
+                   key=lambda g: tune_pi.iae(*g))
+
+    nominal = scenarios.load("welding-step").controller_params("pid")
+    least = tune_pi.iae(nominal["kp"], nominal["ki"])
+    out = ["### The best fixed PI for the whole welding family", "",
+           f"{points} × {points} log-spaced (kp, ki), kp {tune_pi.KP_RANGE[0]:g}–"
+           f"{tune_pi.KP_RANGE[1]:g}, ki {tune_pi.KI_RANGE[0]:g}–{tune_pi.KI_RANGE[1]:g}, kd = 0; "
+           "a cell fails when the run does not converge or (a ramp) ends more than "
+           f"{RAMP_TRACK_PCT:g} % of its span behind.", "",
+           "| the PI is tuned for | kp | ki | welding-step IAE | ×least-IAE PI | "
+           "settling s | control TV | cells of the 36 it fails |", "|---" * 8 + "|"]
+
+    def row(label: str, law: str, sets: list[str], gains=("-", "-")) -> str:
+        p = run_summary("welding-step", sets, law)["phases"][0]
+        return (f"| {label} | {gains[0]} | {gains[1]} | {p['iae']:.3g} | "
+                f"{p['iae'] / least:.2f} | {fmt(p['settling_time_s'])} | "
+                f"{p['control_tv']:.3g} | {_grouped(family_failures(law, sets))} |")
+
+    for label, (kp, ki) in (
+            ("the nominal plant (least IAE: the shipped baseline)", (nominal["kp"], nominal["ki"])),
+            ("the fewest failed step cells", fewest(lambda f: sum(x.endswith("/ step") for x in f))),
+            ("the fewest failed cells of all 36", fewest(len))):
+        out.append(row(label, "pid", _pi_sets(kp, ki), (f"{kp:.3g}", f"{ki:.3g}")))
+    out.append(row("RC-SMFLC, its defaults (no tuning)", "rcsmflc", []))
+    low = [ki for _, ki, f in grid if LOW_GAIN_RAMP not in f]
+    high = [ki for _, ki, f in grid if HIGH_GAIN_STEP not in f]
+    both = sum(LOW_GAIN_RAMP not in f and HIGH_GAIN_STEP not in f for _, _, f in grid)
+    out += ["", f"Of the {len(grid)} PIs, {len(low)} pass {LOW_GAIN_RAMP} (all with ki ≥ "
+            f"{fmt(min(low, default=None))}), {len(high)} pass {HIGH_GAIN_STEP} (all with ki ≤ "
+            f"{fmt(max(high, default=None))}), {both} pass both."]
+    return "\n".join(out)
+
+
+def _grouped(fails: list[str]) -> str:
+    """``family_failures``' "plant / scenario" labels as "N: scenario: plant, plant; ..."."""
+    by: dict[str, list[str]] = {}
+    for label in fails:
+        plant, base = label.rsplit(" / ", 1)
+        by.setdefault(base, []).append(plant)
+    return f"{len(fails)}" + "".join(f"{'; ' if i else ': '}{b}: {', '.join(ps)}"
+                                     for i, (b, ps) in enumerate(by.items()))
+
+
+def _pi_sets(kp: float, ki: float) -> list[str]:
+    return [f"controller.pid.kp={float(kp)!r}", f"controller.pid.ki={float(ki)!r}",
+            "controller.pid.kd=0", "controller.pid.tuning=manual"]
 
 
 def rover_family() -> str:
@@ -254,11 +355,12 @@ def rover_family() -> str:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--part", default="all",
-                    choices=("gap", "welding-family", "ramp-family", "rover-family", "all"))
+                    choices=("gap", "welding-family", "ramp-family", "fixed-pi", "rover-family",
+                             "all"))
     ap.add_argument("--seeds", type=int, default=10)
     a = ap.parse_args(argv)
     parts = {"gap": lambda: gap(a.seeds), "welding-family": welding_family,
-             "ramp-family": ramp_family, "rover-family": rover_family}
+             "ramp-family": ramp_family, "fixed-pi": fixed_pi, "rover-family": rover_family}
     for name, fn in parts.items():
         if a.part in (name, "all"):
             print(fn(), end="\n\n", flush=True)
