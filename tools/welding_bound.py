@@ -13,6 +13,9 @@ what the law's event period trades.
     input that never exceeds u* keeps y below its response to u* held from the first
     sample, and no controller that does not overdrive the torch beats that.  Each optimum
     input is replayed through :func:`rcsmflc.runner.run` (the IAE given is the replay's).
+    Then the same with the input's first 1, 2 and 3 event periods fixed to RC-SMFLC's own
+    opening on welding-step: what the rest of the run could still reach after the moves a
+    model-free law makes before the plant's answer can size the next.
 ``oracle``
     The best IAE on welding-step of an *oracle search*: a law shaped like RC-SMFLC's reach
     that is told the answer.  From u = 0 it acts once per event period on the period's mean
@@ -52,6 +55,7 @@ from against_pi import family_failures, fmt, run_summary
 from rcsmflc import scenario as scenarios
 from rcsmflc import controller as controllers
 from rcsmflc.controller import Controller, register
+from rcsmflc.rc_smflc import RCParams
 from rcsmflc.runner import discrete_plant, run
 
 SCENARIO = "welding-step"
@@ -68,6 +72,8 @@ CEILINGS = (1.0, 1.25, 1.5, 2.0, 3.0)
 #: the replay holds u* to the scenario's end)
 FLOOR_HORIZON = 300
 FLOOR_TAIL = 50
+#: the law's opening: the floor with the input's first this many events the law's own
+OPENING_EVENTS = (1, 2, 3)
 
 
 @dataclass
@@ -158,10 +164,11 @@ def impulse_response(plant, n: int) -> np.ndarray:
 
 
 def least_iae(h: np.ndarray, y_d: float, dt_s: float, u_lo: float, u_hi: float,
-              u_star: float) -> tuple[np.ndarray, float]:
+              u_star: float, opening: np.ndarray | None = None) -> tuple[np.ndarray, float]:
     """The input sequence of least IAE, and that IAE, for a step to ``y_d`` from rest at 0, the input in
-    ``[u_lo, u_hi]``, its last :data:`FLOOR_TAIL` samples u*: minimise sum(t) dt with
-    ``t >= |G u - y_d|``, G the convolution by ``h``, as a linear programme."""
+    ``[u_lo, u_hi]``, its last :data:`FLOOR_TAIL` samples u*, its first samples ``opening``
+    if given: minimise sum(t) dt with ``t >= |G u - y_d|``, G the convolution by ``h``, as
+    a linear programme."""
     from scipy.optimize import linprog  # only this part needs it
 
     n = len(h)
@@ -169,10 +176,12 @@ def least_iae(h: np.ndarray, y_d: float, dt_s: float, u_lo: float, u_hi: float,
     for k in range(n):
         conv[k, :k + 1] = h[k::-1]
     eye = np.eye(n)
+    fixed = [] if opening is None else [(float(v), float(v)) for v in opening]
+    free = [(u_lo, u_hi)] * (n - FLOOR_TAIL - len(fixed))
     res = linprog(np.r_[np.zeros(n), np.full(n, dt_s)],
                   A_ub=np.block([[conv, -eye], [-conv, -eye]]),
                   b_ub=np.r_[np.full(n, y_d), np.full(n, -y_d)],
-                  bounds=[(u_lo, u_hi)] * (n - FLOOR_TAIL) + [(u_star, u_star)] * FLOOR_TAIL
+                  bounds=fixed + free + [(u_star, u_star)] * FLOOR_TAIL
                   + [(0.0, None)] * n, method="highs")
     if res.status != 0:
         raise RuntimeError(f"linprog: {res.message}")
@@ -197,8 +206,8 @@ def floor() -> str:
     law_run = run(scenarios.load(SCENARIO))
     law, law_top = law_run.summary["phases"][0]["iae"], float(law_run.trace.u.max())
 
-    def replay(u_hi: float) -> tuple[float, float]:
-        u, _ = least_iae(h, y_d, w.sample_period_s, w.u_min, u_hi, u_star)
+    def replay(u_hi: float, opening=None) -> tuple[float, float]:
+        u, _ = least_iae(h, y_d, w.sample_period_s, w.u_min, u_hi, u_star, opening)
         return replayed_iae(u), float(u.max())
 
     out = [f"### The least IAE of any input on {SCENARIO} (linear programme, replayed)", "",
@@ -223,7 +232,18 @@ def floor() -> str:
         mid = 0.5 * (lo + hi)
         lo, hi = (lo, mid) if replay(mid * u_star)[0] <= 3 * pi_iae else (mid, hi)
     out += ["", f"The least ceiling at which some input meets the target: {hi:.3g} x u* "
-            f"({hi * u_star:.3g} kW)."]
+            f"({hi * u_star:.3g} kW).", "",
+            f"#### The same with the input's first samples RC-SMFLC's own (its opening on "
+            f"{SCENARIO}, before the plant has answered enough to size a move)", "",
+            "| the input's first ... are the law's | y when it ends, K/s | least IAE, "
+            f"within {w.u_max:g} kW | within 2 x u* |", "|---|---|---|---|"]
+    m = round(RCParams().event_period_s / w.sample_period_s)
+    for events in OPENING_EVENTS:
+        k = events * m
+        out.append(f"| {events} event{'s' * (events > 1)} ({k * w.sample_period_s * 1e3:.0f} ms)"
+                   f" | {law_run.trace.y[k - 1]:.2g} | "
+                   f"{replay(w.u_max, law_run.trace.u[:k])[0]:.3g} | "
+                   f"{replay(2.0 * u_star, law_run.trace.u[:k])[0]:.3g} |")
     return "\n".join(out)
 
 
