@@ -265,7 +265,7 @@ def fixed_pi(points: int = FIXED_PI_POINTS) -> str:
     and the integral gains that pass the low-gain ramp and the high-gain step."""
     kps = np.logspace(*np.log10(tune_pi.KP_RANGE), points)
     kis = np.logspace(*np.log10(tune_pi.KI_RANGE), points)
-    grid = [(float(kp), float(ki), family_failures("pid", _pi_sets(kp, ki)))
+    grid = [(float(kp), float(ki), family_failures("pid", tune_pi.pi_sets(kp, ki)))
             for kp in kps for ki in kis]
 
     def fewest(count):
@@ -293,7 +293,7 @@ def fixed_pi(points: int = FIXED_PI_POINTS) -> str:
             ("the nominal plant (least IAE: the shipped baseline)", (nominal["kp"], nominal["ki"])),
             ("the fewest failed step cells", fewest(lambda f: sum(x.endswith("/ step") for x in f))),
             ("the fewest failed cells of all 36", fewest(len))):
-        out.append(row(label, "pid", _pi_sets(kp, ki), (f"{kp:.3g}", f"{ki:.3g}")))
+        out.append(row(label, "pid", tune_pi.pi_sets(kp, ki), (f"{kp:.3g}", f"{ki:.3g}")))
     out.append(row("RC-SMFLC, its defaults (no tuning)", "rcsmflc", []))
     low = [ki for _, ki, f in grid if LOW_GAIN_RAMP not in f]
     high = [ki for _, ki, f in grid if HIGH_GAIN_STEP not in f]
@@ -312,11 +312,6 @@ def _grouped(fails: list[str]) -> str:
         by.setdefault(base, []).append(plant)
     return f"{len(fails)}" + "".join(f"{'; ' if i else ': '}{b}: {', '.join(ps)}"
                                      for i, (b, ps) in enumerate(by.items()))
-
-
-def _pi_sets(kp: float, ki: float) -> list[str]:
-    return [f"controller.pid.kp={float(kp)!r}", f"controller.pid.ki={float(ki)!r}",
-            "controller.pid.kd=0", "controller.pid.tuning=manual"]
 
 
 def rover_family() -> str:

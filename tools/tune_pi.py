@@ -41,11 +41,15 @@ SIG_DIGITS = 3
 MOVES = [(a, b) for a in (-1, 0, 1) for b in (-1, 0, 1) if (a, b) != (0, 0)]
 
 
+def pi_sets(kp: float, ki: float) -> list[str]:
+    """The ``--set`` overrides that make a scenario's PI the manual PI (kp, ki), kd = 0."""
+    return [f"controller.pid.kp={float(kp)!r}", f"controller.pid.ki={float(ki)!r}",
+            "controller.pid.kd=0", "controller.pid.tuning=manual"]
+
+
 def phase_metrics(kp: float, ki: float, scenario: str = "welding-step") -> dict:
     """The first phase's metrics of ``scenario`` run with the PI (kp, ki), kd = 0."""
-    scn = scenarios.load(scenario, [f"controller.pid.kp={float(kp)!r}", f"controller.pid.ki={float(ki)!r}",
-                                    "controller.pid.kd=0", "controller.pid.tuning=manual"],
-                         controller="pid")
+    scn = scenarios.load(scenario, pi_sets(kp, ki), controller="pid")
     return run(scn).summary["phases"][0]
 
 
