@@ -233,7 +233,7 @@ def floor() -> str:
         lo, hi = (lo, mid) if replay(mid * u_star)[0] <= 3 * pi_iae else (mid, hi)
     out += ["", f"The least ceiling at which some input meets the target: {hi:.3g} x u* "
             f"({hi * u_star:.3g} kW).", "",
-            f"#### The same with the input's first samples RC-SMFLC's own (its opening on "
+            f"### The same with the input's first samples RC-SMFLC's own (its opening on "
             f"{SCENARIO}, before the plant has answered enough to size a move)", "",
             "| the input's first ... are the law's | y when it ends, K/s | least IAE, "
             f"within {w.u_max:g} kW | within 2 x u* |", "|---|---|---|---|"]
