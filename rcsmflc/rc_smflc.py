@@ -384,8 +384,7 @@ class RCSMFLC(_RCBase):
         self._sum = self._sq = 0.0
         self._ysum = self._usum = 0.0  # ramp_lag_id: sums of y and u while moving
         self._nsum = 0
-        self._id = [0.0] * 9  # ramp_lag_id: sums of the event-wise regression
-        self._id_prev = (math.nan, math.nan)
+        self._restart_fit()
         self._moving = False
         self._e_last = math.nan
         self._left = self._m
@@ -462,8 +461,7 @@ class RCSMFLC(_RCBase):
                     self._identified_lag()
                 target = self._take_back(target)
             self._drift = 0.0
-            self._id = [0.0] * 9
-            self._id_prev = (math.nan, math.nan)
+            self._restart_fit()
         if self._answer_due:
             self._answer_due = False
             self._set_from_answer()
@@ -577,6 +575,11 @@ class RCSMFLC(_RCBase):
         self._move_bracket(-back)
         return min(max(target - back, self.u_min), self.u_max)
 
+    def _restart_fit(self) -> None:
+        """``ramp_lag_id``: the event-wise regression's sums emptied (a new ramp, a new period)."""
+        self._id = [0.0] * 9
+        self._id_prev = (math.nan, math.nan)
+
     def _identify(self, ybar: float, ubar: float) -> None:
         """``ramp_lag_id``, per event on a followed ramp: the sums of the least-squares fit of
         ``ybar_{j+1} = a ybar_j + b ubar_j + c`` (the period means of y and u)."""
@@ -664,8 +667,7 @@ class RCSMFLC(_RCBase):
         self._k0 = self._lead_events()
         self._k = max(self._k0, 0.5 * self._k)
         self._lags.clear()
-        self._id = [0.0] * 9  # the fit is per event period
-        self._id_prev = (math.nan, math.nan)
+        self._restart_fit()  # the fit is per event period
         self.lag_events = max(1.0, 0.5 * self.lag_events)
         self.stretches += 1
 
