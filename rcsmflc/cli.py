@@ -316,9 +316,11 @@ def _kept(path) -> str:
 
 
 def _serve_forever(viewers) -> None:
-    print(f"rcsmflc: serving the web viewer at {targets.web_viewer_url(viewers)} "
-          f"(Ctrl-C to stop)", file=sys.stderr, flush=True)
     try:
+        # the message inside: a Ctrl-C sent as soon as it is read can land before the
+        # print has returned, and is then a stop of the serving all the same
+        print(f"rcsmflc: serving the web viewer at {targets.web_viewer_url(viewers)} "
+              f"(Ctrl-C to stop)", file=sys.stderr, flush=True)
         while True:
             time.sleep(1.0)
     except KeyboardInterrupt:
