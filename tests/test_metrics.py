@@ -7,9 +7,9 @@ import pytest
 
 from rcsmflc import scenario as scenarios
 from rcsmflc.metrics import terrain_phase_starts
-from rcsmflc.welding import DEN, NUM
 from rcsmflc.rover_run import build_profile
 from rcsmflc.runner import run
+from rcsmflc.welding import DEN, NUM
 
 SHORT = ["terrain.segments.0.length_m=12", "terrain.segments.1.length_m=12",
          "terrain.segments.2.length_m=12"]
@@ -44,9 +44,9 @@ def test_terrain_phase_starts_are_the_first_samples_at_or_past_each_blend():
     assert terrain_phase_starts(x, [0.0, 1.2, 2.0, 9.0]) == [0, 2, 3, 5]
 
 
-#: the welding model with 30x its gain under a PI (kp 0.0426, ki 0.273) that holds every other
-#: cell of the welding family: the torch bottoms out at 0 kW and the loop cycles above the
-#: set-point, e between 0.63 and 3.98 K/s (band 1 K/s) with a period of about 0.7 s
+#: the welding model with 30x its gain under a PI (kp 0.0426, ki 0.273) that settles the step
+#: on every other plant of the welding family: the torch bottoms out at 0 kW and the loop
+#: cycles above the set-point, e between 0.63 and 3.98 K/s (band 1 K/s), period about 0.7 s
 CYCLING_PI = f"""plant = "lti"
 phases = [{{ name = "step", duration_s = 15.0, start = 50.0, end = 50.0 }}]
 [lti]
