@@ -211,14 +211,14 @@ RAMP_DOWN = ('[{ name = "preheat", duration_s = 10.0, start = 80.0, end = 80.0 }
 
 
 def _welding_variant(tmp_path, name: str, num, den, phases: str = STEP,
-                     y0: float = 0.0) -> str:
+                     y0: float = 0.0, u_max: float = 10.0) -> str:
     """welding-step's step (or welding-ramp-up's ramp and hold: ``RAMP``; ``RAMP_DOWN``,
     from rest at ``y0`` = 80) on the welding model with other coefficients (an lti
     scenario)."""
     path = tmp_path / f"{name}.toml"
     path.write_text(
         f'plant = "lti"\nphases = {phases}\n'
-        f"[lti]\nsample_period_s = 0.01\nu_min = 0.0\nu_max = 10.0\ny0 = {y0!r}\n"
+        f"[lti]\nsample_period_s = 0.01\nu_min = 0.0\nu_max = {u_max!r}\ny0 = {y0!r}\n"
         f"num = {list(num)!r}\nden = {list(den)!r}\n"
         '[controller]\nname = "rcsmflc"\n[metrics]\nband_rel = 0.02\n')
     return str(path)
@@ -375,3 +375,32 @@ def test_the_lag_identified_on_a_ramp_settles_a_slow_plants_hold(tmp_path):
     assert on["converged"] and on_hold["settling_time_s"] is not None
     assert on_hold["final_abs_error"] < 0.2
     assert not off["converged"] and off_hold["settling_time_s"] is None
+
+
+def test_no_fixed_pi_tracks_the_low_gain_ramp_and_settles_the_high_gain_step(tmp_path):
+    """The welding model with its gain x0.1 on welding-ramp-up's set-points (the torch
+    widened to 3x the input the 50 K/s step needs, as in the family) and with its gain x30
+    on welding-step's: behind one integrator
+    a ramp lags by rate / (ki K), so the x0.1 plant (K = 2.97 (K/s)/kW) tracks the 8 K/s per
+    s ramp within 1 % of its 80 K/s span only with ki >= 3.4, and the x30 plant settles its
+    step only with ki far below that (0.316 at most on tools/against_pi.py's 41 x 41 grid).
+    On a 7 x 13 log grid of (kp, ki) no PI does both; RC-SMFLC with its defaults does."""
+    u_max = 3.0 * 50.0 / (0.1 * sum(NUM) / sum(DEN))  # 50.45 kW
+    low = _welding_variant(tmp_path, "x0.1-ramp", [0.1 * c for c in NUM], DEN, RAMP,
+                           u_max=u_max)
+    high = _welding_variant(tmp_path, "x30-step", [30.0 * c for c in NUM], DEN)
+
+    def both(controller: str, sets=()) -> tuple[bool, bool]:
+        ramp = _summary(low, sets, controller)
+        tracked = ramp["converged"] and ramp["phases"][0]["final_abs_error"] <= 0.01 * 80.0
+        return tracked, _summary(high, sets, controller)["converged"]
+
+    results = {(kp, ki): both("pid", [f"controller.pid.kp={kp!r}", f"controller.pid.ki={ki!r}",
+                                      "controller.pid.kd=0", "controller.pid.tuning=manual"])
+               for kp in np.logspace(-3, 0, 7).tolist() for ki in np.logspace(-3, 1, 13).tolist()}
+    tracks = [ki for (_, ki), (t, _) in results.items() if t]
+    settles = [ki for (_, ki), (_, c) in results.items() if c]
+    assert tracks and settles  # each alone is possible
+    assert min(tracks) > 3.0 and max(settles) < 0.5
+    assert not any(t and c for t, c in results.values())
+    assert both("rcsmflc") == (True, True)
