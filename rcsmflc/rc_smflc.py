@@ -619,8 +619,7 @@ class RCSMFLC(_RCBase):
         lag_s = min(-period_s / math.log(a), n * period_s)
         if lag_s + 0.5 * period_s > LAG_ID_RATIO * self._k * period_s:
             self._ramp_lag_s = min(lag_s, MAX_EVENT_PERIOD_S)  # lead_s's bound
-            self._k0 = self._lead_events()
-            self._k = max(self._k0, self._k)
+            self._raise_lead()
 
     def _move_bracket(self, d: float) -> None:
         """The universe and the bracket's ends (the last u either side) moved by ``d``."""
@@ -650,6 +649,10 @@ class RCSMFLC(_RCBase):
         # keeps its time constant in seconds, so its weight per event grows with the period
         if DRIFT_KEEPS_SECONDS:
             self._drift_weight = min(1.0, self.p.ramp_drift * self._m / m)
+        self._raise_lead()
+
+    def _raise_lead(self) -> None:
+        """The least lead recomputed (a dead time or a lag measured); the lead kept if longer."""
         self._k0 = self._lead_events()
         self._k = max(self._k0, self._k)
 

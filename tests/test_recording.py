@@ -449,7 +449,6 @@ def test_ctrl_c_exits_130_and_leaves_a_recording_of_what_ran(tmp_path, signum, s
     assert [p.name for p in tmp_path.iterdir()] == ["interrupted.rrd"]  # no temp file left
 
 
-
 def test_ctrl_c_during_a_compare_exits_130_and_says_how_far_it_got(tmp_path):
     """Ctrl-C during the first controller of a compare exits 130 and says after how many of
     the controllers it stopped, the interrupted one's samples so far kept in the recording
@@ -471,6 +470,7 @@ def test_ctrl_c_during_a_compare_exits_130_and_says_how_far_it_got(tmp_path):
     assert "interrupted after 1 of 2 controllers" in err and str(path) in err and out == ""
     WRITTEN.append(path)
     assert len(series(read_rrd(path)["speed/v_mps/rcsmflc"])[0]) > 1000
+
 
 def test_a_write_that_fails_leaves_no_file(weld_run, tmp_path):
     """If writing fails midway (here: a trace that cannot be logged) the error says so and

@@ -106,7 +106,8 @@ def row(sets: list[str], seeds: int) -> list[str]:
         for p in a["phases"]:
             ramp = max(ramp, 100.0 * p["final_abs_error"] / 80.0)
             holds = holds and not (p["name"] == "hold" and p["settling_time_s"] is None)
-    fails = against_pi.family_failures("rcsmflc", sets, ("welding-step",))
+    fails = against_pi.failed_plants(against_pi.family_failures("rcsmflc", sets,
+                                                                ("welding-step",)))
     return [_f(iae), _f(tv), _f(dst), _f(n_st), _f(n_fin), _f(roll), _f(w_iae), _f(w_st),
             _f(ramp), "yes" if holds else "**no**", f"{len(fails)}" + (f" ({', '.join(fails)})"
                                                                      if fails else "")]

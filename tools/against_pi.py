@@ -216,10 +216,9 @@ def ramp_pct(s: dict, ramp, span: float) -> tuple[float, float]:
 
 
 def family_failures(law: str, sets: list[str] | None = None,
-                    bases=("welding-step",) + RAMPS) -> list[str]:
+                    bases=("welding-step",) + RAMPS) -> list[tuple[str, str]]:
     """The cells of the welding family on ``bases`` that ``law`` fails: not converged, or (a
-    ramp) not tracked within :data:`RAMP_TRACK_PCT` of its span; labelled by the plant,
-    and by "plant / scenario" when there are several ``bases``."""
+    ramp) not tracked within :data:`RAMP_TRACK_PCT` of its span; as (plant, scenario)."""
     fails = []
     for base in bases:
         ramp = ramp_of(base) if base in RAMPS else None
@@ -227,9 +226,13 @@ def family_failures(law: str, sets: list[str] | None = None,
             s = runs[law]
             if isinstance(s, str) or not s["converged"] or (
                     ramp and ramp_pct(s, *ramp)[0] > RAMP_TRACK_PCT):
-                fails.append(tag if len(bases) == 1
-                             else f"{tag.split(' (')[0]} / {base.removeprefix('welding-')}")
+                fails.append((tag, base))
     return fails
+
+
+def failed_plants(fails: list[tuple[str, str]]) -> list[str]:
+    """The plants of ``family_failures``' cells (one scenario's: each once)."""
+    return [tag for tag, _ in fails]
 
 
 def ramp_family() -> str:
@@ -254,8 +257,8 @@ def ramp_family() -> str:
 
 #: the fixed-PI grid (``fixed-pi``): this many log-spaced kp and ki over tune_pi's ranges
 FIXED_PI_POINTS = 41
-#: the two cells that bound a fixed PI's integral gain from both sides
-LOW_GAIN_RAMP, HIGH_GAIN_STEP = "gain ×0.1 / ramp-up", "gain ×30 / step"
+#: the two cells that bound a fixed PI's integral gain from both sides: (plant, scenario)
+LOW_GAIN_RAMP, HIGH_GAIN_STEP = ("gain ×0.1", "welding-ramp-up"), ("gain ×30", "welding-step")
 
 
 def fixed_pi(points: int = FIXED_PI_POINTS) -> str:
@@ -265,7 +268,8 @@ def fixed_pi(points: int = FIXED_PI_POINTS) -> str:
     and the integral gains that pass the low-gain ramp and the high-gain step."""
     kps = np.logspace(*np.log10(tune_pi.KP_RANGE), points)
     kis = np.logspace(*np.log10(tune_pi.KI_RANGE), points)
-    grid = [(float(kp), float(ki), family_failures("pid", tune_pi.pi_sets(kp, ki)))
+    grid = [(float(kp), float(ki), {(_plant(tag), base) for tag, base in
+                                    family_failures("pid", tune_pi.pi_sets(kp, ki))})
             for kp in kps for ki in kis]
 
     def fewest(count):
@@ -291,25 +295,34 @@ def fixed_pi(points: int = FIXED_PI_POINTS) -> str:
 
     for label, (kp, ki) in (
             ("the nominal plant (least IAE: the shipped baseline)", (nominal["kp"], nominal["ki"])),
-            ("the fewest failed step cells", fewest(lambda f: sum(x.endswith("/ step") for x in f))),
+            ("the fewest failed step cells",
+             fewest(lambda f: sum(base == "welding-step" for _, base in f))),
             ("the fewest failed cells of all 36", fewest(len))):
         out.append(row(label, "pid", tune_pi.pi_sets(kp, ki), (f"{kp:.3g}", f"{ki:.3g}")))
     out.append(row("RC-SMFLC, its defaults (no tuning)", "rcsmflc", []))
     low = [ki for _, ki, f in grid if LOW_GAIN_RAMP not in f]
     high = [ki for _, ki, f in grid if HIGH_GAIN_STEP not in f]
     both = sum(LOW_GAIN_RAMP not in f and HIGH_GAIN_STEP not in f for _, _, f in grid)
-    out += ["", f"Of the {len(grid)} PIs, {len(low)} pass {LOW_GAIN_RAMP} (all with ki ≥ "
-            f"{fmt(min(low, default=None))}), {len(high)} pass {HIGH_GAIN_STEP} (all with ki ≤ "
-            f"{fmt(max(high, default=None))}), {both} pass both."]
+    out += ["", f"Of the {len(grid)} PIs, {len(low)} pass {_label(LOW_GAIN_RAMP)} (all with "
+            f"ki ≥ {fmt(min(low, default=None))}), {len(high)} pass {_label(HIGH_GAIN_STEP)} "
+            f"(all with ki ≤ {fmt(max(high, default=None))}), {both} pass both."]
     return "\n".join(out)
 
 
-def _grouped(fails: list[str]) -> str:
-    """``family_failures``' "plant / scenario" labels as "N: scenario: plant, plant; ..."."""
+def _plant(tag: str) -> str:
+    """A family plant's label without its widened torch ("gain ×0.1 (u_max ...)")."""
+    return tag.split(" (")[0]
+
+
+def _label(cell: tuple[str, str]) -> str:
+    return f"{cell[0]} / {cell[1].removeprefix('welding-')}"
+
+
+def _grouped(fails: list[tuple[str, str]]) -> str:
+    """``family_failures``' cells as "N: scenario: plant, plant; scenario: ..."."""
     by: dict[str, list[str]] = {}
-    for label in fails:
-        plant, base = label.rsplit(" / ", 1)
-        by.setdefault(base, []).append(plant)
+    for tag, base in fails:
+        by.setdefault(base.removeprefix("welding-"), []).append(_plant(tag))
     return f"{len(fails)}" + "".join(f"{'; ' if i else ': '}{b}: {', '.join(ps)}"
                                      for i, (b, ps) in enumerate(by.items()))
 

@@ -50,7 +50,7 @@ import sys
 from dataclasses import dataclass, field
 
 import numpy as np
-from against_pi import family_failures, fmt, run_summary
+from against_pi import failed_plants, family_failures, fmt, run_summary
 
 from rcsmflc import scenario as scenarios
 from rcsmflc import controller as controllers
@@ -318,7 +318,7 @@ def law(seeds: int = 4) -> str:
             sets = [f"controller.{key}={value!r}"]
             w = _phase(sets, "rcsmflc")
             ratio, settle = _rover_worst(sets, seeds)
-            fails = family_failures("rcsmflc", sets, ("welding-step",))
+            fails = failed_plants(family_failures("rcsmflc", sets, ("welding-step",)))
             out.append(f"| {key} = {value:g}{' (shipped)' if i == 0 else ''} | "
                        f"{w['iae']:.3g} / {fmt(w['settling_time_s'])} / {w['control_tv']:.3g} | "
                        f"{ratio:.2f} | {settle:.3g} | {', '.join(fails) or 'none'} |")
