@@ -89,6 +89,15 @@ error instead of the present one.  Each remedy is a named parameter of :class:`R
     it exceeds the lead of sigma more than ``LAG_ID_RATIO`` times, the lead becomes it: the
     take-back uses it, and so do the hold's search and later ramps (the lead is kept on a
     plant it roughly fits, for which it was chosen);
+``hold_lag_id``
+    the same fit while the set-point holds, at every event, from the hold's (or the step's)
+    start: a step's search moves the input enough to show the lag too.  On a slow plant
+    the lead of ``lead_s`` makes sigma cross 0 long before the output has answered, and
+    the search then cycles around u* for as long as the run lasts (the welding model with a
+    1 s lag, pole 0.99, at gain x5-x30).  The fit is believed only where u has moved, y
+    rises with it and u explains most of y's motion (the rover's speed follows its PD loop
+    and the grade, and is never fitted), and it raises the lead by at most ``LAG_ID_CAP``
+    times, since a longer lead multiplies the noise sigma counts;
 ``ramp_first_frac``
     a set-point that starts to move while the law has not yet moved asks for u to follow at
     the ramp's rate, not for a step (the error starts at 0): the first universe is this
@@ -159,7 +168,8 @@ class RCParams:
         ``initial_width_frac`` of the actuator range around the initial output (robust law).
     event_period_s, lead_s, noise_sigmas, expand_factor, landing, bracket_margin,
     lag_refractory, lag_lead, stretch_events, max_stretches, answer_stretch, interpolate,
-    anti_windup, ramp_drift, ramp_takeback, ramp_lag_id, ramp_first_frac, min_delta_frac :
+    anti_windup, ramp_drift, ramp_takeback, ramp_lag_id, hold_lag_id, ramp_first_frac,
+    min_delta_frac :
         The robust law's remedies (see the module docstring).
     initial_width_frac : float
         The robust law's first universe, as a fraction of the actuator range.
@@ -188,6 +198,7 @@ class RCParams:
     ramp_drift: float = 0.02
     ramp_takeback: bool = True
     ramp_lag_id: bool = True
+    hold_lag_id: bool = True
     ramp_first_frac: float = 0.25
     initial_width_frac: float = 0.1
     min_delta_frac: float = 1e-6
@@ -328,15 +339,32 @@ DRIFT_KEEPS_SECONDS = True
 #: a predicted error below this fraction of |y_d| is rounding, not information: a plant
 #: started at rest on its set-point reads 1e-14 off it, and a move then kicked it
 ROUNDING_REL = 1e-12
-#: ``ramp_lag_id``: the identified lag replaces the lead only beyond this many times it
+#: ``ramp_lag_id`` / ``hold_lag_id``: the identified lag replaces the lead only beyond this
+#: many times it
 #: (the lead the law has is kept on a plant it roughly fits).  Measured on the welding
 #: family's ramps: the nominal plant's fit is 2.4x its lead, gain x30's 2.15x, the 0.99
 #: pole's 4.3x.  With no gate most holds settle sooner (welding-ramp-down's in 0.11 s, not
 #: 0.48) but some get worse (gain x30 ramp-down's hold IAE 0.41 -> 0.55), so the lead is
 #: replaced only where it is decisively short
 LAG_ID_RATIO = 3.0
-#: ``ramp_lag_id``: events of a followed ramp the fit needs
+#: ``ramp_lag_id`` / ``hold_lag_id``: events of a followed ramp or a hold the fit needs
 LAG_ID_MIN_EVENTS = 20
+#: the fit is believed only where the law's input explains the output: u must remove at
+#: least this share of what a fit without it (``ybar_{j+1} = a ybar_j + c``) leaves.
+#: Measured where a hold's fit passes LAG_ID_RATIO: 0.97-0.999 on the welding plants' steps;
+#: at most 0.45 on the rover, whose speed follows the PD loop and the grade, not F_RC
+LAG_ID_SHARE = 0.9
+#: the fit needs the input and the output to have moved beyond this fraction of the
+#: actuator range and of the output's mean: a plant held at rest on its set-point leaves
+#: only the sums' rounding (centred variances of -7e-10 in welding-ramp-down's preheat on
+#: the 0.9-pole plant, which, taken as data, fitted a 0.42 s lag and failed its ramp)
+LAG_ID_MOVED_REL = 1e-6
+#: the lead raised by an identified lag to at most this many times the lead it was: a lead
+#: n times longer multiplies the noise sigma counts about n times.  Measured on the 0.99
+#: pole (gain x1, x5, x10; x30 behind 3 samples) with 0.5 K/s of noise, 4 seeds each: 8 of
+#: the 16 runs settle with no hold fit, 3 with the full fit, 6 capped at 3.5x (the IAE of
+#: either fit below no fit's in all four plants); noise-free, all four settle capped
+LAG_ID_CAP = 3.5
 
 
 @register
@@ -360,7 +388,7 @@ class RCSMFLC(_RCBase):
     6. on a moving set-point, once it has crossed, the target moves on by the drift learnt
        from the law's own moves (``ramp_drift``), and the plant's lag is fitted on the
        period means (``ramp_lag_id``); when it stops, the lead the ramp built is taken
-       back (``ramp_takeback``).
+       back (``ramp_takeback``); while it holds, the lag is fitted too (``hold_lag_id``).
 
     ``events`` counts the events, ``crossings`` the crossings of sigma = 0, ``expansions``
     the search's widenings, ``stretches`` the doublings of the event period; ``lag_events`` is
@@ -378,7 +406,7 @@ class RCSMFLC(_RCBase):
         self._min_width = p.n_subsets * p.min_delta_frac * span
         self._m = max(1, round(p.event_period_s / self.dt_s))
         self._dead_s = 0.0  # the dead time measured, s (added to the lead: answer_stretch)
-        self._ramp_lag_s = 0.0  # ramp_lag_id: the lag identified on the last ramp, s
+        self._fit_lag_s = 0.0  # ramp_lag_id / hold_lag_id: the lag identified, s
         self._k0 = self._k = self._lead_events()
         self._lags: deque[int] = deque(maxlen=LAG_WINDOW)
         self._sum = self._sq = 0.0
@@ -386,6 +414,8 @@ class RCSMFLC(_RCBase):
         self._nsum = 0
         self._restart_fit()
         self._moving = False
+        self._fit_moving = False  # the fit's data are a ramp's (else a hold's)
+        self._u_first = self.u  # the period's first input: with its last, the period's mean
         self._e_last = math.nan
         self._left = self._m
         self._du = 0.0
@@ -461,7 +491,16 @@ class RCSMFLC(_RCBase):
                     self._identified_lag()
                 target = self._take_back(target)
             self._drift = 0.0
-            self._restart_fit()
+            if self.p.hold_lag_id and not moving:
+                if self._fit_moving:
+                    self._restart_fit()  # a hold's fit starts where the ramp's ended
+                # u moves linearly within the period (``interpolate``), so its mean is the
+                # mean of its ends: no per-sample sums on a holding set-point
+                self._identify(ebar + y_d, 0.5 * (self._u_first + self.u))
+                self._identified_lag()
+            else:
+                self._restart_fit()
+        self._fit_moving = moving
         if self._answer_due:
             self._answer_due = False
             self._set_from_answer()
@@ -475,7 +514,9 @@ class RCSMFLC(_RCBase):
         # period, and its mean, longer
         m = self._left = self._m
         self._du = (target - self.u) / m if self.p.interpolate and m > 1 else 0.0
-        return self._limit(self.u + self._du if self._du else target)
+        out = self._limit(self.u + self._du if self._du else target)
+        self._u_first = out
+        return out
 
     def _event(self, ebar: float, sem: float, moving: bool, saturation: int,
                y_d_abs: float) -> float:
@@ -576,13 +617,15 @@ class RCSMFLC(_RCBase):
         return min(max(target - back, self.u_min), self.u_max)
 
     def _restart_fit(self) -> None:
-        """``ramp_lag_id``: the event-wise regression's sums emptied (a new ramp, a new period)."""
-        self._id = [0.0] * 9
+        """``ramp_lag_id`` / ``hold_lag_id``: the event-wise regression's sums emptied (a new
+        ramp or hold, a new period)."""
+        self._id = [0.0] * 10
         self._id_prev = (math.nan, math.nan)
 
     def _identify(self, ybar: float, ubar: float) -> None:
-        """``ramp_lag_id``, per event on a followed ramp: the sums of the least-squares fit of
-        ``ybar_{j+1} = a ybar_j + b ubar_j + c`` (the period means of y and u)."""
+        """``ramp_lag_id`` / ``hold_lag_id``, per event on a followed ramp or a hold: the sums
+        of the least-squares fit of ``ybar_{j+1} = a ybar_j + b ubar_j + c`` (the period means
+        of y and u)."""
         yp, up = self._id_prev
         self._id_prev = (ybar, ubar)
         if yp != yp:
@@ -597,28 +640,40 @@ class RCSMFLC(_RCBase):
         s[6] += yp * up
         s[7] += yp * ybar
         s[8] += up * ybar
+        s[9] += ybar * ybar
 
     def _identified_lag(self) -> None:
-        """``ramp_lag_id``, at the ramp's stop: the lag of the fit, ``-T / ln a``; if it is more
-        than ``LAG_ID_RATIO`` times the lead of sigma, the lead becomes it (for the take-back
-        and the hold after it, and the ramps after)."""
-        n, sy, su, sy1, syy, suu, syu, syy1, suy1 = self._id
+        """The lag of the fit, ``-T / ln a``, at a ramp's stop (``ramp_lag_id``) or at every
+        event of a hold (``hold_lag_id``); if it is more than ``LAG_ID_RATIO`` times the lead
+        of sigma, the lead becomes it, at most ``LAG_ID_CAP`` times the lead it was (for the
+        take-back and the hold after it, and what follows).  Believed only where u has moved,
+        raises y (eq. 46's ``b_hat > 0``) and explains ``LAG_ID_SHARE`` of y's motion."""
+        n, sy, su, sy1, syy, suu, syu, syy1, suy1, sy1y1 = self._id
         if n < LAG_ID_MIN_EVENTS:
             return
         # centred normal equations of (a, b)
         cyy, cuu, cyu = syy - sy * sy / n, suu - su * su / n, syu - sy * su / n
         cyy1, cuy1 = syy1 - sy * sy1 / n, suy1 - su * sy1 / n
+        if not (cuu > n * (LAG_ID_MOVED_REL * (self.u_max - self.u_min)) ** 2
+                and cyy > n * (LAG_ID_MOVED_REL * sy / n) ** 2):
+            return  # nothing moved beyond what the sums' rounding leaves: no data, no fit
         det = cyy * cuu - cyu * cyu
         if not det > 1e-12 * cyy * cuu:  # no excitation beyond the ramp itself: no fit
             return
         a = (cyy1 * cuu - cuy1 * cyu) / det
         if not 0.0 < a < 1.0:
             return
+        b = (cuy1 * cyy - cyy1 * cyu) / det
+        c11 = sy1y1 - sy1 * sy1 / n
+        sse, sse_without_u = c11 - a * cyy1 - b * cuy1, c11 - cyy1 * cyy1 / cyy
+        if not (b > 0 and sse <= (1.0 - LAG_ID_SHARE) * sse_without_u):
+            return  # y does not follow u as a lag: not the plant's answer to the law
         period_s = self._m * self.dt_s
         # a lag longer than the ramp it was fitted on is not resolved by it
         lag_s = min(-period_s / math.log(a), n * period_s)
         if lag_s + 0.5 * period_s > LAG_ID_RATIO * self._k * period_s:
-            self._ramp_lag_s = min(lag_s, MAX_EVENT_PERIOD_S)  # lead_s's bound
+            lag_s = min(lag_s, LAG_ID_CAP * self._k * period_s)
+            self._fit_lag_s = min(lag_s, MAX_EVENT_PERIOD_S)  # lead_s's bound
             self._raise_lead()
 
     def _move_bracket(self, d: float) -> None:
@@ -660,7 +715,7 @@ class RCSMFLC(_RCBase):
         """The lead of sigma in events, at least: ``lead_s`` and the dead time measured, plus
         half a period (the mean of a period is half a period old)."""
         period_s = self._m * self.dt_s
-        lead_s = max(self.p.lead_s + self._dead_s, self._ramp_lag_s)
+        lead_s = max(self.p.lead_s + self._dead_s, self._fit_lag_s)
         return (lead_s + 0.5 * period_s) / period_s
 
     def _stretch(self) -> None:

@@ -188,12 +188,15 @@ def test_the_noise_threshold_keeps_noisy_grades_within_0_03():
 
 
 def test_the_lead_of_sigma_is_what_settles_a_lagging_plant():
-    """Judged on the present error (lead_s = 0 and no lead from the measured lag: the paper's
-    e = 0 crossings) the welding step limit-cycles: it settles only in 5.4 s, once the event
-    period has stretched, with an IAE 9x the default's (158 against 17.2), and never with the
-    events held at 40 ms; on sigma = e + H edot it settles in 1.4 s."""
+    """Judged on the present error (lead_s = 0 and no lead from the measured or the fitted
+    lag: the paper's e = 0 crossings) the welding step limit-cycles: it settles only in
+    5.4 s, once the event period has stretched, with an IAE 9x the default's (158 against
+    17.2), and never with the events held at 40 ms; on sigma = e + H edot it settles in
+    1.4 s.  (The lag fitted on the step, hold_lag_id, alone gives it a lead that settles it
+    in 2.35 s.)"""
     default = _summary("welding-step")["phases"][0]
-    no_lead = ["controller.lead_s=0", "controller.lag_lead=false"]
+    no_lead = ["controller.lead_s=0", "controller.lag_lead=false",
+               "controller.hold_lag_id=false"]
     lagging = _summary("welding-step", no_lead)["phases"][0]
     assert default["settling_time_s"] is not None and default["settling_time_s"] <= 3.0
     assert lagging["settling_time_s"] is None or lagging["settling_time_s"] > 5.0
@@ -236,7 +239,8 @@ def test_the_lag_refractory_period_settles_a_plant_with_dead_time(tmp_path):
     widening the search settles it (3.1 s); widening at once (lag_refractory = false)
     limit-cycles."""
     path = _delayed_welding(tmp_path, 3)
-    untimed = ["controller.answer_stretch=false"]
+    # neither the answer time nor the fitted lag (hold_lag_id, which settles it too)
+    untimed = ["controller.answer_stretch=false", "controller.hold_lag_id=false"]
     assert _summary(path, untimed)["converged"]
     assert not _summary(path, untimed + ["controller.lag_refractory=false"])["converged"]
 
@@ -247,7 +251,8 @@ def test_events_stretched_to_the_measured_lag_settle_a_long_dead_time(tmp_path):
     5 events and the excursions do not decay, the event period doubles and the loop settles
     (in 7.2 s); never stretching (stretch_events = 0) it cycles to the end."""
     path = _delayed_welding(tmp_path, 10)
-    untimed = ["controller.answer_stretch=false"]
+    # neither the answer time nor the fitted lag (hold_lag_id, which settles it too)
+    untimed = ["controller.answer_stretch=false", "controller.hold_lag_id=false"]
     assert _summary(path, untimed)["converged"]
     assert not _summary(path, untimed + ["controller.stretch_events=0"])["converged"]
 
@@ -350,7 +355,9 @@ def test_the_measured_lag_gives_a_slow_plant_the_lead_it_needs(tmp_path):
     num = [c * (1 - pole) / (1 - 0.96) for c in NUM]  # the same DC gain
     path = _welding_variant(tmp_path, "slow", num, [1.0, -(pole + 0.63), pole * 0.63])
     assert _summary(path)["converged"]
-    assert not _summary(path, ["controller.lag_lead=false"])["converged"]
+    # the lag fitted on the step (hold_lag_id) gives it a lead too: off here
+    assert not _summary(path, ["controller.lag_lead=false",
+                               "controller.hold_lag_id=false"])["converged"]
 
 
 def test_the_lag_identified_on_a_ramp_settles_a_slow_plants_hold(tmp_path):
@@ -375,6 +382,31 @@ def test_the_lag_identified_on_a_ramp_settles_a_slow_plants_hold(tmp_path):
     assert on["converged"] and on_hold["settling_time_s"] is not None
     assert on_hold["final_abs_error"] < 0.2
     assert not off["converged"] and off_hold["settling_time_s"] is None
+
+
+def test_the_lag_identified_on_a_step_settles_a_slow_high_gain_plant(tmp_path):
+    """The welding model with its slow pole at 0.99 (a 1 s lag) and 10x its numerator (DC
+    gain 1,190 (K/s)/kW, u* 0.042 kW), the plant-robustness sweep's corner: the fit of the
+    period means over the step's search gives the lag (1.04 s) and the lead from it settles
+    the step (2.7 s, final |e| 0.004 K/s); with the lead from the lags measured after
+    crossings alone (hold_lag_id = false) the search cycles around u* with a 4-5 s period,
+    not settled after 15 s (final |e| 5.3 K/s, band 1)."""
+    num = [1.1, 2.2, 1.1]
+    path = _welding_variant(tmp_path, "slow-x10", num, [1.0, -1.62, 0.6237])
+    on = _summary(path)
+    off = _summary(path, ["controller.hold_lag_id=false"])
+    assert on["converged"] and on["phases"][0]["settling_time_s"] < 5.0
+    assert on["phases"][0]["final_abs_error"] < 0.1
+    assert not off["converged"] and off["phases"][0]["final_abs_error"] > 1.0
+
+
+def test_the_rovers_speed_is_never_fitted_as_a_lag(uphill):
+    """On the rover the speed follows the PD loop and the grade, not the adaptive term: a
+    fit of it on F_RC gives a lag of 0.7 s to minutes (u explains at most 45 % of what a
+    fit without u leaves), which as a lead made rover-uphill's RMS error after 5 s 3.5x.
+    The fit is believed only where u explains 90 % (LAG_ID_SHARE): rover-uphill is then the
+    same with hold_lag_id off, sample for sample."""
+    assert _graded("rover-uphill", ["controller.hold_lag_id=false"]) == uphill
 
 
 def test_no_fixed_pi_tracks_the_low_gain_ramp_and_settles_the_high_gain_step(tmp_path):
