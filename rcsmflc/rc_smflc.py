@@ -97,7 +97,9 @@ error instead of the present one.  Each remedy is a named parameter of :class:`R
     1 s lag, pole 0.99, at gain x5-x30).  The fit is believed only where u has moved, y
     rises with it and u explains most of y's motion (the rover's speed follows its PD loop
     and the grade, and is never fitted), and it raises the lead by at most ``LAG_ID_CAP``
-    times, since a longer lead multiplies the noise sigma counts;
+    times, since a longer lead multiplies the noise sigma counts.  A fitted lag is the
+    plant's lag: the dead time measured (``answer_stretch``) is added to it, as to
+    ``lead_s``;
 ``ramp_first_frac``
     a set-point that starts to move while the law has not yet moved asks for u to follow at
     the ramp's rate, not for a step (the error starts at 0): the first universe is this
@@ -671,8 +673,12 @@ class RCSMFLC(_RCBase):
         period_s = self._m * self.dt_s
         # a lag longer than the ramp it was fitted on is not resolved by it
         lag_s = min(-period_s / math.log(a), n * period_s)
-        if lag_s + 0.5 * period_s > LAG_ID_RATIO * self._k * period_s:
-            lag_s = min(lag_s, LAG_ID_CAP * self._k * period_s)
+        # the fit is a lag: compared with, and added to, the lead beyond the dead time
+        # measured (on the 0.99 pole behind 10 samples: fit 1.17 s, lead 0.48 s of which
+        # 0.1 s is the dead time)
+        lag_lead_s = self._k * period_s - self._dead_s
+        if lag_s + 0.5 * period_s > LAG_ID_RATIO * lag_lead_s:
+            lag_s = min(lag_s, LAG_ID_CAP * lag_lead_s)
             self._fit_lag_s = min(lag_s, MAX_EVENT_PERIOD_S)  # lead_s's bound
             self._raise_lead()
 
@@ -712,10 +718,11 @@ class RCSMFLC(_RCBase):
         self._k = max(self._k0, self._k)
 
     def _lead_events(self) -> float:
-        """The lead of sigma in events, at least: ``lead_s`` and the dead time measured, plus
-        half a period (the mean of a period is half a period old)."""
+        """The lead of sigma in events, at least: ``lead_s`` (or the lag identified, if
+        longer) and the dead time measured, plus half a period (the mean of a period is half a
+        period old)."""
         period_s = self._m * self.dt_s
-        lead_s = max(self.p.lead_s + self._dead_s, self._fit_lag_s)
+        lead_s = max(self.p.lead_s, self._fit_lag_s) + self._dead_s
         return (lead_s + 0.5 * period_s) / period_s
 
     def _stretch(self) -> None:

@@ -384,20 +384,23 @@ def test_the_lag_identified_on_a_ramp_settles_a_slow_plants_hold(tmp_path):
     assert not off["converged"] and off_hold["settling_time_s"] is None
 
 
-def test_the_lag_identified_on_a_step_settles_a_slow_high_gain_plant(tmp_path):
-    """The welding model with its slow pole at 0.99 (a 1 s lag) and 10x its numerator (DC
-    gain 1,190 (K/s)/kW, u* 0.042 kW), the plant-robustness sweep's corner: the fit of the
-    period means over the step's search gives the lag (1.04 s) and the lead from it settles
-    the step (2.7 s, final |e| 0.004 K/s); with the lead from the lags measured after
-    crossings alone (hold_lag_id = false) the search cycles around u* with a 4-5 s period,
-    not settled after 15 s (final |e| 5.3 K/s, band 1)."""
-    num = [1.1, 2.2, 1.1]
-    path = _welding_variant(tmp_path, "slow-x10", num, [1.0, -1.62, 0.6237])
+@pytest.mark.parametrize("gain, dead, settles_within_s", [(10.0, 0, 5.0), (0.5, 10, 12.0)])
+def test_the_lag_identified_on_a_step_settles_a_slow_plant(tmp_path, gain, dead,
+                                                           settles_within_s):
+    """The welding model with its slow pole at 0.99 (a 1 s lag), two of the plant-robustness
+    sweep's corners: 10x its numerator (DC gain 1,190 (K/s)/kW, u* 0.042 kW), and 0.5x
+    behind a 10-sample (100 ms) dead time.  The fit of the period means over the step's
+    search gives the lag (1.04 s; 1.17 s), and the lead from it (plus the dead time
+    measured) settles the step (2.7 s, final |e| 0.004 K/s; 8.1 s, 0.06 K/s); with the lead
+    from the lags measured after crossings alone (hold_lag_id = false) the search cycles
+    around u*, not settled after 15 s (final |e| 5.3 K/s; 0.66 K/s and cycling)."""
+    num = [0.0] * dead + [0.11 * gain, 0.22 * gain, 0.11 * gain]
+    path = _welding_variant(tmp_path, f"slow-x{gain:g}-d{dead}", num, [1.0, -1.62, 0.6237])
     on = _summary(path)
     off = _summary(path, ["controller.hold_lag_id=false"])
-    assert on["converged"] and on["phases"][0]["settling_time_s"] < 5.0
+    assert on["converged"] and on["phases"][0]["settling_time_s"] < settles_within_s
     assert on["phases"][0]["final_abs_error"] < 0.1
-    assert not off["converged"] and off["phases"][0]["final_abs_error"] > 1.0
+    assert not off["converged"]
 
 
 def test_the_rovers_speed_is_never_fitted_as_a_lag(uphill):
