@@ -369,6 +369,66 @@ LAG_ID_MOVED_REL = 1e-6
 LAG_ID_CAP = 3.5
 
 
+class LagFit:
+    """The plant's lag fitted on event-period means (``ramp_lag_id``, ``hold_lag_id``): the
+    least squares of ``ybar_{j+1} = a ybar_j + b ubar_j + c``, from running sums, and the lag
+    ``-T / ln a`` of a first-order plant with that pole."""
+
+    def __init__(self) -> None:
+        self.restart()
+
+    def restart(self) -> None:
+        """The sums emptied (a new ramp or hold, a new event period)."""
+        self._s = [0.0] * 10
+        self._prev = (math.nan, math.nan)
+
+    def add(self, ybar: float, ubar: float) -> None:
+        """One event's means of y and u (the pair they follow is the regression's row)."""
+        yp, up = self._prev
+        self._prev = (ybar, ubar)
+        if yp != yp:
+            return
+        s = self._s
+        s[0] += 1.0
+        s[1] += yp
+        s[2] += up
+        s[3] += ybar
+        s[4] += yp * yp
+        s[5] += up * up
+        s[6] += yp * up
+        s[7] += yp * ybar
+        s[8] += up * ybar
+        s[9] += ybar * ybar
+
+    def lag_s(self, period_s: float, u_range: float) -> float | None:
+        """The fitted lag, s, or ``None`` where the fit is not believed: fewer than
+        ``LAG_ID_MIN_EVENTS`` rows, u or y not moved beyond rounding, no excitation beyond
+        a common trend, no pole in (0, 1), u not raising y (eq. 46's ``b_hat > 0``) or
+        explaining less than ``LAG_ID_SHARE`` of y's motion.  At most the span fitted."""
+        n, sy, su, sy1, syy, suu, syu, syy1, suy1, sy1y1 = self._s
+        if n < LAG_ID_MIN_EVENTS:
+            return None
+        # centred normal equations of (a, b)
+        cyy, cuu, cyu = syy - sy * sy / n, suu - su * su / n, syu - sy * su / n
+        cyy1, cuy1 = syy1 - sy * sy1 / n, suy1 - su * sy1 / n
+        if not (cuu > n * (LAG_ID_MOVED_REL * u_range) ** 2
+                and cyy > n * (LAG_ID_MOVED_REL * sy / n) ** 2):
+            return None  # nothing moved beyond what the sums' rounding leaves: no data
+        det = cyy * cuu - cyu * cyu
+        if not det > 1e-12 * cyy * cuu:  # no excitation beyond the ramp itself
+            return None
+        a = (cyy1 * cuu - cuy1 * cyu) / det
+        if not 0.0 < a < 1.0:
+            return None
+        b = (cuy1 * cyy - cyy1 * cyu) / det
+        c11 = sy1y1 - sy1 * sy1 / n
+        sse, sse_without_u = c11 - a * cyy1 - b * cuy1, c11 - cyy1 * cyy1 / cyy
+        if not (b > 0 and sse <= (1.0 - LAG_ID_SHARE) * sse_without_u):
+            return None  # y does not follow u as a lag: not the plant's answer to the law
+        # a lag longer than the span it was fitted on is not resolved by it
+        return min(-period_s / math.log(a), n * period_s)
+
+
 @register
 class RCSMFLC(_RCBase):
     """The robust RC-SMFLC (default): the paper's rule base on the predicted error.
@@ -414,7 +474,7 @@ class RCSMFLC(_RCBase):
         self._sum = self._sq = 0.0
         self._ysum = self._usum = 0.0  # ramp_lag_id: sums of y and u while moving
         self._nsum = 0
-        self._restart_fit()
+        self._lag_fit = LagFit()
         self._moving = False
         self._fit_moving = False  # the fit's data are a ramp's (else a hold's)
         self._u_first = self.u  # the period's first input: with its last, the period's mean
@@ -485,7 +545,7 @@ class RCSMFLC(_RCBase):
         target = self._event(ebar, sem, moving, saturation, abs(y_d))
         if moving and self.p.ramp_drift and self.crossings:
             if self.p.ramp_lag_id:
-                self._identify(ybar, ubar)
+                self._lag_fit.add(ybar, ubar)
             target = self._follow(target)
         else:
             if self._drift and self.p.ramp_takeback:
@@ -495,13 +555,13 @@ class RCSMFLC(_RCBase):
             self._drift = 0.0
             if self.p.hold_lag_id and not moving:
                 if self._fit_moving:
-                    self._restart_fit()  # a hold's fit starts where the ramp's ended
+                    self._lag_fit.restart()  # a hold's fit starts where the ramp's ended
                 # u moves linearly within the period (``interpolate``), so its mean is the
                 # mean of its ends: no per-sample sums on a holding set-point
-                self._identify(ebar + y_d, 0.5 * (self._u_first + self.u))
+                self._lag_fit.add(ebar + y_d, 0.5 * (self._u_first + self.u))
                 self._identified_lag()
             else:
-                self._restart_fit()
+                self._lag_fit.restart()
         self._fit_moving = moving
         if self._answer_due:
             self._answer_due = False
@@ -618,61 +678,15 @@ class RCSMFLC(_RCBase):
         self._move_bracket(-back)
         return min(max(target - back, self.u_min), self.u_max)
 
-    def _restart_fit(self) -> None:
-        """``ramp_lag_id`` / ``hold_lag_id``: the event-wise regression's sums emptied (a new
-        ramp or hold, a new period)."""
-        self._id = [0.0] * 10
-        self._id_prev = (math.nan, math.nan)
-
-    def _identify(self, ybar: float, ubar: float) -> None:
-        """``ramp_lag_id`` / ``hold_lag_id``, per event on a followed ramp or a hold: the sums
-        of the least-squares fit of ``ybar_{j+1} = a ybar_j + b ubar_j + c`` (the period means
-        of y and u)."""
-        yp, up = self._id_prev
-        self._id_prev = (ybar, ubar)
-        if yp != yp:
-            return
-        s = self._id
-        s[0] += 1.0
-        s[1] += yp
-        s[2] += up
-        s[3] += ybar
-        s[4] += yp * yp
-        s[5] += up * up
-        s[6] += yp * up
-        s[7] += yp * ybar
-        s[8] += up * ybar
-        s[9] += ybar * ybar
-
     def _identified_lag(self) -> None:
-        """The lag of the fit, ``-T / ln a``, at a ramp's stop (``ramp_lag_id``) or at every
-        event of a hold (``hold_lag_id``); if it is more than ``LAG_ID_RATIO`` times the lead
-        of sigma, the lead becomes it, at most ``LAG_ID_CAP`` times the lead it was (for the
-        take-back and the hold after it, and what follows).  Believed only where u has moved,
-        raises y (eq. 46's ``b_hat > 0``) and explains ``LAG_ID_SHARE`` of y's motion."""
-        n, sy, su, sy1, syy, suu, syu, syy1, suy1, sy1y1 = self._id
-        if n < LAG_ID_MIN_EVENTS:
-            return
-        # centred normal equations of (a, b)
-        cyy, cuu, cyu = syy - sy * sy / n, suu - su * su / n, syu - sy * su / n
-        cyy1, cuy1 = syy1 - sy * sy1 / n, suy1 - su * sy1 / n
-        if not (cuu > n * (LAG_ID_MOVED_REL * (self.u_max - self.u_min)) ** 2
-                and cyy > n * (LAG_ID_MOVED_REL * sy / n) ** 2):
-            return  # nothing moved beyond what the sums' rounding leaves: no data, no fit
-        det = cyy * cuu - cyu * cyu
-        if not det > 1e-12 * cyy * cuu:  # no excitation beyond the ramp itself: no fit
-            return
-        a = (cyy1 * cuu - cuy1 * cyu) / det
-        if not 0.0 < a < 1.0:
-            return
-        b = (cuy1 * cyy - cyy1 * cyu) / det
-        c11 = sy1y1 - sy1 * sy1 / n
-        sse, sse_without_u = c11 - a * cyy1 - b * cuy1, c11 - cyy1 * cyy1 / cyy
-        if not (b > 0 and sse <= (1.0 - LAG_ID_SHARE) * sse_without_u):
-            return  # y does not follow u as a lag: not the plant's answer to the law
+        """At a ramp's stop (``ramp_lag_id``) or at every event of a hold (``hold_lag_id``):
+        if the fit's lag is more than ``LAG_ID_RATIO`` times the lead of sigma beyond the
+        dead time measured, the lead becomes it plus the dead time, at most ``LAG_ID_CAP``
+        times what it was (for the take-back and the hold after it, and what follows)."""
         period_s = self._m * self.dt_s
-        # a lag longer than the ramp it was fitted on is not resolved by it
-        lag_s = min(-period_s / math.log(a), n * period_s)
+        lag_s = self._lag_fit.lag_s(period_s, self.u_max - self.u_min)
+        if lag_s is None:
+            return
         # the fit is a lag: compared with, and added to, the lead beyond the dead time
         # measured (on the 0.99 pole behind 10 samples: fit 1.17 s, lead 0.48 s of which
         # 0.1 s is the dead time)
@@ -732,7 +746,7 @@ class RCSMFLC(_RCBase):
         self._k0 = self._lead_events()
         self._k = max(self._k0, 0.5 * self._k)
         self._lags.clear()
-        self._restart_fit()  # the fit is per event period
+        self._lag_fit.restart()  # the fit is per event period
         self.lag_events = max(1.0, 0.5 * self.lag_events)
         self.stretches += 1
 
