@@ -100,6 +100,13 @@ error instead of the present one.  Each remedy is a named parameter of :class:`R
     times, since a longer lead multiplies the noise sigma counts.  A fitted lag is the
     plant's lag: the dead time measured (``answer_stretch``) is added to it, as to
     ``lead_s``;
+``rate_span_frac``
+    sigma's rate is the change of the period mean over one event, so the noise sigma counts
+    grows with the lead in events: behind a lead of many events (a fitted 1 s lag is 25 of
+    them) a clear standing error hides under the threshold.  When the one-event sigma says
+    nothing, the rate is read again over this fraction of the lead's events (at least 2;
+    so only from a lead of 16 events at the shipped 1/8), whose noise is that many times
+    smaller; a noise-free output is conclusive at once and never reads it;
 ``ramp_first_frac``
     a set-point that starts to move while the law has not yet moved asks for u to follow at
     the ramp's rate, not for a step (the error starts at 0): the first universe is this
@@ -170,8 +177,8 @@ class RCParams:
         ``initial_width_frac`` of the actuator range around the initial output (robust law).
     event_period_s, lead_s, noise_sigmas, expand_factor, landing, bracket_margin,
     lag_refractory, lag_lead, stretch_events, max_stretches, answer_stretch, interpolate,
-    anti_windup, ramp_drift, ramp_takeback, ramp_lag_id, hold_lag_id, ramp_first_frac,
-    min_delta_frac :
+    anti_windup, ramp_drift, ramp_takeback, ramp_lag_id, hold_lag_id, rate_span_frac,
+    ramp_first_frac, min_delta_frac :
         The robust law's remedies (see the module docstring).
     initial_width_frac : float
         The robust law's first universe, as a fraction of the actuator range.
@@ -201,6 +208,7 @@ class RCParams:
     ramp_takeback: bool = True
     ramp_lag_id: bool = True
     hold_lag_id: bool = True
+    rate_span_frac: float = 0.125
     ramp_first_frac: float = 0.25
     initial_width_frac: float = 0.1
     min_delta_frac: float = 1e-6
@@ -233,6 +241,8 @@ class RCParams:
         # then two integrators in one loop; 0.06 still tracks)
         require(0 <= self.ramp_drift <= 1, "ramp_drift",
                 f"must be in [0, 1] (0 = off), got {show(self.ramp_drift)}")
+        require(0 <= self.rate_span_frac <= 1, "rate_span_frac",
+                f"must be in [0, 1] (0 = off), got {show(self.rate_span_frac)}")
         require(0 < self.ramp_first_frac <= 1, "ramp_first_frac",
                 f"must be in (0, 1] (1 = off), got {show(self.ramp_first_frac)}")
         require(0 < self.initial_width_frac <= 1, "initial_width_frac", "must be in (0, 1]")
@@ -361,12 +371,14 @@ LAG_ID_SHARE = 0.9
 #: only the sums' rounding (centred variances of -7e-10 in welding-ramp-down's preheat on
 #: the 0.9-pole plant, which, taken as data, fitted a 0.42 s lag and failed its ramp)
 LAG_ID_MOVED_REL = 1e-6
-#: the lead raised by an identified lag to at most this many times the lead it was: a lead
-#: n times longer multiplies the noise sigma counts about n times.  Measured on the 0.99
-#: pole (gain x1, x5, x10; x30 behind 3 samples) with 0.5 K/s of noise, 4 seeds each: 8 of
-#: the 16 runs settle with no hold fit, 3 with the full fit, 6 capped at 3.5x (the IAE of
-#: either fit below no fit's in all four plants); noise-free, all four settle capped
+#: the lead raised by an identified lag to at most this many times the lead it was (a
+#: longer lead multiplies the noise sigma counts).  Measured on the 0.99 pole, 9 plants
+#: (gain x0.25-x30, dead time 0-10 samples) noise-free: IAE summed 1,664 capped, 1,702 not
+#: (gain x30 behind 3 samples settles in 4.7 s, not 8.6); and 5 of them x 4 seeds with
+#: noise: about even (at 0.5 K/s 13 of 20 runs settle capped, 14 not; at 2 K/s 5 and 6)
 LAG_ID_CAP = 3.5
+#: ``rate_span_frac``: the longest span the rate is read over, events
+RATE_SPAN_MAX_EVENTS = 16
 
 
 class LagFit:
@@ -438,7 +450,8 @@ class RCSMFLC(_RCBase):
 
     1. ``sigma = ebar + k (ebar - ebar_prev)``, ``k = (lead_s + T/2) / T``: the diagonal
        sliding variable, the error the present u settles to on a first-order lag; it counts
-       only beyond ``noise_sigmas`` standard errors, else the event holds u;
+       only beyond ``noise_sigmas`` standard errors (behind a long lead, read again with the
+       rate over a span of it: ``rate_span_frac``), else the event holds u;
     2. the direction is the one that drives sigma to 0 (eq. 46: ``b_hat = 1 > 0``, u up when
        y is predicted below y_d);
     3. a change of sign of sigma is a crossing: the universe narrows to the bracket of the
@@ -492,6 +505,8 @@ class RCSMFLC(_RCBase):
         self.answer_samples = 0
         self._ebar_prev = math.nan
         self._sem_prev = 0.0
+        # rate_span_frac: the last events' (ebar, sem)
+        self._hist: deque[tuple[float, float]] = deque(maxlen=RATE_SPAN_MAX_EVENTS)
         self._side = 0
         self._sigma_prev = math.nan
         self._moved = 0.0
@@ -593,14 +608,19 @@ class RCSMFLC(_RCBase):
             width = p.ramp_first_frac * (self.universe_hi - self.universe_lo)
             self._set_universe(*self._fit(self.u - 0.5 * width, self.u + 0.5 * width))
         if prev != prev:  # first event: no rate yet
-            sigma, sem_s = ebar, sem
+            sigma, side = ebar, self._judge(ebar, sem, y_d_abs)
         else:
-            k = self._k
-            sigma = ebar + k * (ebar - prev)
-            sem_s = math.hypot((1.0 + k) * sem, k * sem_prev)
+            sigma, side = self._predict(ebar, sem, prev, sem_prev, 1, y_d_abs)
+        # rate_span_frac: a rate lost in noise is read again over a span of the lead
+        hist = self._hist
+        span = min(len(hist), int(self._k * p.rate_span_frac))
+        if not side and span > 1:
+            e_then, sem_then = hist[-span]
+            sig_span, side = self._predict(ebar, sem, e_then, sem_then, span, y_d_abs)
+            if side:
+                sigma = sig_span
+        hist.append((ebar, sem))
         self.sigma = sigma
-        thr = max(p.noise_sigmas * sem_s, ROUNDING_REL * y_d_abs)
-        side = 1 if sigma > thr else (-1 if sigma < -thr else 0)
         if not side:  # no measurable prediction: no information, no move
             self.events += 1
             self._moved = 0.0
@@ -659,6 +679,20 @@ class RCSMFLC(_RCBase):
         self._moved = abs(target - self.u)
         self._cold = False
         return target
+
+    def _predict(self, ebar: float, sem: float, e_then: float, sem_then: float, span: int,
+                 y_d_abs: float) -> tuple[float, int]:
+        """Sigma from the rate over the last ``span`` events (``ebar`` then ``e_then``), and
+        its side: +-1 beyond ``noise_sigmas`` of its standard error, else 0."""
+        k = self._k / span
+        sigma = ebar + k * (ebar - e_then)
+        return sigma, self._judge(sigma, math.hypot((1.0 + k) * sem, k * sem_then), y_d_abs)
+
+    def _judge(self, sigma: float, sem_s: float, y_d_abs: float) -> int:
+        """+1 / -1 where sigma is beyond ``noise_sigmas`` standard errors ``sem_s`` (and beyond
+        rounding), 0 where it says nothing."""
+        thr = max(self.p.noise_sigmas * sem_s, ROUNDING_REL * y_d_abs)
+        return 1 if sigma > thr else (-1 if sigma < -thr else 0)
 
     def _follow(self, target: float) -> float:
         """``ramp_drift``: the event's target, its universe and the bracket's ends moved on
@@ -746,6 +780,7 @@ class RCSMFLC(_RCBase):
         self._k0 = self._lead_events()
         self._k = max(self._k0, 0.5 * self._k)
         self._lags.clear()
+        self._hist.clear()
         self._lag_fit.restart()  # the fit is per event period
         self.lag_events = max(1.0, 0.5 * self.lag_events)
         self.stretches += 1

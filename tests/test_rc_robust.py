@@ -403,6 +403,27 @@ def test_the_lag_identified_on_a_step_settles_a_slow_plant(tmp_path, gain, dead,
     assert not off["converged"]
 
 
+def test_a_rate_read_over_a_span_of_a_long_lead_sees_through_noise(tmp_path):
+    """The welding model with its slow pole at 0.99 (a 1 s lag) at gain x10, and at x30
+    behind 3 samples, with 2 K/s of measurement noise (4 % of the step), seeds 0-3: the
+    fitted lag makes sigma's lead 18-26 events, and sigma's one-event rate then carries 20x
+    the noise of the mean error, so a standing error of several K/s reads as nothing.  Read
+    again over an eighth of the lead's events (rate_span_frac) the rate settles the runs
+    closer: IAE summed over the 8 runs 2,417 against 4,078 with it off (rate_span_frac = 0)."""
+    def total(sets):
+        iae = 0.0
+        for gain, dead in ((10.0, 0), (30.0, 3)):
+            num = [0.0] * dead + [0.11 * gain, 0.22 * gain, 0.11 * gain]
+            path = _welding_variant(tmp_path, f"noisy-x{gain:g}-d{dead}", num,
+                                    [1.0, -1.62, 0.6237])
+            for seed in range(4):
+                s = _summary(path, ["lti.noise_std=2.0"] + sets, seed=seed)
+                iae += s["phases"][0]["iae"]
+        return iae
+
+    assert total([]) < 0.8 * total(["controller.rate_span_frac=0"])
+
+
 def test_the_rovers_speed_is_never_fitted_as_a_lag(uphill):
     """On the rover the speed follows the PD loop and the grade, not the adaptive term: a
     fit of it on F_RC gives a lag of 0.7 s to minutes (u explains at most 45 % of what a

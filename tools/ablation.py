@@ -48,6 +48,7 @@ ABLATIONS = {
     "ramp_takeback off": ["controller.ramp_takeback=false"],
     "ramp_lag_id off": ["controller.ramp_lag_id=false"],
     "hold_lag_id off": ["controller.hold_lag_id=false"],
+    "rate_span_frac -> 0": ["controller.rate_span_frac=0"],
     "ramp_first_frac -> 1": ["controller.ramp_first_frac=1"],
     "min_delta_frac -> 1e-4": ["controller.min_delta_frac=1e-4"],
 }
