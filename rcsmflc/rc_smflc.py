@@ -352,8 +352,7 @@ DRIFT_KEEPS_SECONDS = True
 #: started at rest on its set-point reads 1e-14 off it, and a move then kicked it
 ROUNDING_REL = 1e-12
 #: ``ramp_lag_id`` / ``hold_lag_id``: the identified lag replaces the lead only beyond this
-#: many times it
-#: (the lead the law has is kept on a plant it roughly fits).  Measured on the welding
+#: many times it (the lead the law has is kept on a plant it roughly fits).  Measured on the welding
 #: family's ramps: the nominal plant's fit is 2.4x its lead, gain x30's 2.15x, the 0.99
 #: pole's 4.3x.  With no gate most holds settle sooner (welding-ramp-down's in 0.11 s, not
 #: 0.48) but some get worse (gain x30 ramp-down's hold IAE 0.41 -> 0.55), so the lead is

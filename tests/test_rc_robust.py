@@ -251,8 +251,7 @@ def test_events_stretched_to_the_measured_lag_settle_a_long_dead_time(tmp_path):
     5 events and the excursions do not decay, the event period doubles and the loop settles
     (in 7.2 s); never stretching (stretch_events = 0) it cycles to the end."""
     path = _delayed_welding(tmp_path, 10)
-    # neither the answer time nor the fitted lag (hold_lag_id, which settles it too)
-    untimed = ["controller.answer_stretch=false", "controller.hold_lag_id=false"]
+    untimed = ["controller.answer_stretch=false"]
     assert _summary(path, untimed)["converged"]
     assert not _summary(path, untimed + ["controller.stretch_events=0"])["converged"]
 
