@@ -489,7 +489,7 @@ class ILC(Controller):
         step = [p.g1 * e + p.q1 * d(e) for e in err]
         # inputs whose output the trial did not measure keep the last measured correction
         step += [step[-1] if step else 0.0] * (n - len(step))
-        self._table = [min(max(u + du, self.u_min), self.u_max) for u, du in zip(table, step)]
+        self._table = [self._clip(u + du) for u, du in zip(table, step)]
         self._ys = []
         self._yds = []
         self._k = 0

@@ -92,8 +92,12 @@ class Controller:
 
     def _initial_output(self, u0: float | None) -> float:
         """``u0`` (``None``: :attr:`u_initial`) clipped to the limits: where a law starts."""
-        u0 = self.u_initial if u0 is None else u0
-        return min(max(float(u0), self.u_min), self.u_max)
+        return self._clip(float(self.u_initial if u0 is None else u0))
+
+    def _clip(self, u: float) -> float:
+        """``u`` within the actuator limits (a law's target; :meth:`_limit` also holds NaN
+        and sets the output)."""
+        return min(max(u, self.u_min), self.u_max)
 
     def reset(self) -> None:  # pragma: no cover - abstract
         raise NotImplementedError

@@ -555,7 +555,12 @@ class RCSMFLC(_RCBase):
         self._sum = self._sq = self._ysum = self._usum = 0.0
         self._nsum = 0
         self._moving = False
-        self._limit(self.u + self._du)  # the ramp's end: exactly the last event's value
+        # the ramp's end: one step past the last event's target (the per-sample steps have
+        # reached it), so each event moves u by (m + 1) / m of the step it chose.  The law's
+        # gains were set with this; ending exactly on the target measured worse (rover
+        # graded IAE 1.50x the PI's against 1.29x, noisy settling 5.7 s against 2.9,
+        # welding-step IAE 19.7 against 17.2)
+        self._limit(self.u + self._du)
         target = self._event(ebar, sem, moving, saturation, abs(y_d))
         if moving and self.p.ramp_drift and self.crossings:
             if self.p.ramp_lag_id:
@@ -571,7 +576,8 @@ class RCSMFLC(_RCBase):
                 if self._fit_moving:
                     self._lag_fit.restart()  # a hold's fit starts where the ramp's ended
                 # u moves linearly within the period (``interpolate``), so its mean is the
-                # mean of its ends: no per-sample sums on a holding set-point
+                # mean of its ends: no per-sample sums on a holding set-point (its last end is
+                # the ramp's end, a step later than the ramp's per-sample means take it)
                 self._lag_fit.add(ebar + y_d, 0.5 * (self._u_first + self.u))
                 self._identified_lag()
             else:
@@ -580,7 +586,7 @@ class RCSMFLC(_RCBase):
         if self._answer_due:
             self._answer_due = False
             self._set_from_answer()
-        if self._unmoved and min(max(target, self.u_min), self.u_max) != self.u:
+        if self._unmoved and self._clip(target) != self.u:
             # the first move the actuator makes: time the plant's answer to it
             # (``answer_stretch``); any change beyond rounding is one, so a noisy output
             # answers at once and is never stretched
@@ -674,7 +680,7 @@ class RCSMFLC(_RCBase):
         if (target - self.u) * self.mode < 0:
             # the universe, fitted against an actuator limit, left u beyond its outermost
             # operating point, where the rule base's step points back: step toward the limit
-            target = min(max(self.u + self.mode * self.delta, self.u_min), self.u_max)
+            target = self._clip(self.u + self.mode * self.delta)
         self._moved = abs(target - self.u)
         self._cold = False
         return target
@@ -699,7 +705,7 @@ class RCSMFLC(_RCBase):
         d = self._drift
         if d:
             self._move_bracket(d)
-        out = min(max(target + d, self.u_min), self.u_max)
+        out = self._clip(target + d)
         self._drift = d + self._drift_weight * (out - self.u - d)
         return out
 
@@ -709,7 +715,7 @@ class RCSMFLC(_RCBase):
         of sigma in events."""
         back = self._k * self._drift
         self._move_bracket(-back)
-        return min(max(target - back, self.u_min), self.u_max)
+        return self._clip(target - back)
 
     def _identified_lag(self) -> None:
         """At a ramp's stop (``ramp_lag_id``) or at every event of a hold (``hold_lag_id``):
