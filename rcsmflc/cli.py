@@ -1,11 +1,11 @@
 """Command line: ``rcsmflc list``, ``rcsmflc run SCENARIO [...]``, ``rcsmflc compare SCENARIO``,
-``rcsmflc sweep SPEC.toml`` (:mod:`rcsmflc.sweep`), ``rcsmflc extract SCENARIO`` (a rule base
-from a run, :mod:`rcsmflc.rulebase`).
+``rcsmflc sweep SPEC.toml`` (:mod:`rcsmflc.runs.sweep`), ``rcsmflc extract SCENARIO`` (a rule base
+from a run, :mod:`rcsmflc.control.rulebase`).
 
 ``run`` and ``compare`` write a Rerun recording by default (``recordings/<scenario>-
 <controller>.rrd``, ``recordings/<scenario>-compare.rrd``); ``--rrd PATH`` chooses the file,
 ``--no-rrd`` skips it, ``--spawn`` / ``--connect [ADDR]`` / ``--serve`` also send it to a live
-viewer (see :mod:`rcsmflc.recording`).
+viewer (see :mod:`rcsmflc.views.recording`).
 
 Exit status: 0 when the run completed (converged or not), 2 for bad input (one line on
 stderr naming the field; nothing run, nothing written), 1 when the run itself failed (a
@@ -24,15 +24,16 @@ import signal
 import sys
 import threading
 import time
+from pathlib import Path
 from typing import TextIO
 
-from . import controller as controllers
-from . import scenario as scenarios
-from . import targets
 from .config import ConfigError, forget_warnings
-from .plant import PlantFault
-from .stops import (EXIT_BROKEN_PIPE, STOP_SIGNALS, Stop, on_stop_signal, stop_name,
-                    stop_status)
+from .control import base as controllers
+from .plants.base import PlantFault
+from .runs import laws
+from .runs import scenario as scenarios
+from .runs.stops import EXIT_BROKEN_PIPE, STOP_SIGNALS, Stop, on_stop_signal, stop_name, stop_status
+from .views import targets
 
 #: progress is shown only for runs that last longer than this, s (short runs stay silent)
 PROGRESS_AFTER_S = 2.0
@@ -125,7 +126,7 @@ def _parser() -> argparse.ArgumentParser:
                     help="afterwards, re-run and record the K worst runs of each controller")
     sw.add_argument("--json", action="store_true", help="print exactly one JSON object")
     sw.add_argument("--quiet", action="store_true", help="no progress and no closing line")
-    from . import plot  # matplotlib is imported by its handler only
+    from .views import plot  # matplotlib is imported by its handler only
 
     plot.add_parser(sub)
     return ap
@@ -162,15 +163,13 @@ def _main(argv: list[str] | None) -> int:
         elif args.command == "compare":
             status = _compare(args)
         elif args.command == "plot":
-            from . import plot
-
-            status = plot.main(args)
+            status = _plot(args)
         elif args.command == "extract":
             status = _extract(args)
         elif args.command == "sweep":
-            from . import sweep
+            from .runs import sweep
 
-            status = sweep.main(args)
+            status = sweep.main(args, targets.check_path, _record_worst)
         else:
             status = _run(args)
         # Decided before the last flush: what is printed is complete once written (a pipe
@@ -289,7 +288,7 @@ def _write(results, path, viewers, names=None) -> str | None:
     if path is None and not viewers.any:
         return None
     try:  # the import too: it takes 0.35 s, long enough for a Ctrl-C to land in it
-        from . import recording  # imports Rerun: only when there is something to write
+        from .views import recording  # imports Rerun: only when there is something to write
 
         try:
             recording.write(results, path, viewers, names)
@@ -338,7 +337,7 @@ def _run_recorded(args, scn, rrd_tag: str, keep_partial: bool, note: str = ""):
     run ``scn`` with progress; returns ``(result, path, viewers, progress)``, ``result`` None
     when the run failed (said on stderr, with ``note``).  ``keep_partial``: with a recording,
     a fault or Ctrl-C returns the samples so far instead of raising."""
-    from .runner import run
+    from .runs.runner import run
 
     path, viewers = _recording_target(args, scn.name, rrd_tag)
     viewers.prepare()
@@ -358,7 +357,7 @@ def _run_recorded(args, scn, rrd_tag: str, keep_partial: bool, note: str = ""):
 
 # -- run --------------------------------------------------------------------------------------------
 def _run(args) -> int:
-    scn = scenarios.load(args.scenario, args.overrides, args.controller, args.seed,
+    scn = laws.load(args.scenario, args.overrides, args.controller, args.seed,
                          _robot_path(args))
     # with a recording, a fault or Ctrl-C returns the samples so far: they are recorded
     result, path, viewers, progress = _run_recorded(args, scn, scn.controller_name, True)
@@ -429,7 +428,7 @@ def format_table(summary: dict) -> str:
 # -- extract ----------------------------------------------------------------------------------------
 def rulebase_fits() -> tuple[str, ...]:
     """The ``--fit`` choices of ``extract``."""
-    from .rulebase import FITS
+    from .control.rulebase import FITS
 
     return FITS
 
@@ -443,10 +442,8 @@ def _subsets(text: str) -> tuple[int, int]:
 
 def _extract(args) -> int:
     """``rcsmflc extract``: run, form the rule base, write it and the run's recording."""
-    from pathlib import Path
-
-    from . import rulebase
     from .config import require
+    from .control import rulebase
 
     n_e, n_d = _subsets(args.subsets)
     require(2 <= min(n_e, n_d) and max(n_e, n_d) <= rulebase.MAX_SUBSETS, "--subsets",
@@ -455,7 +452,7 @@ def _extract(args) -> int:
     require(0 <= frac < 1, "--min-support", f"must be in [0, 1), got {frac:g}")
     require(0 <= args.edot_filter_s < 3600, "--edot-filter-s",
             f"must be in [0, 3600) s, got {args.edot_filter_s:g}")
-    scn = scenarios.load(args.scenario, args.overrides, args.controller, args.seed,
+    scn = laws.load(args.scenario, args.overrides, args.controller, args.seed,
                          _robot_path(args))
     out = Path(args.out if args.out is not None else
                targets.default_path(scn.name, scn.controller_name).with_suffix(".toml"))
@@ -477,7 +474,7 @@ def _extract(args) -> int:
         return 1
     rulebase.write(rules, out)
     if path is not None or viewers.any:
-        from .rule_surface import RuleSurface  # imports Rerun: only when there is a recording
+        from .views.rule_surface import RuleSurface  # imports Rerun: only when there is a recording
 
         result.attachments.append(RuleSurface(rules))
     where = _write([result], path, viewers)
@@ -500,6 +497,81 @@ def _extract(args) -> int:
     if viewers.serve:
         _serve_forever(viewers)
     return 0
+
+
+# -- plot ---------------------------------------------------------------------------------------------
+def _plot(args) -> int:
+    """The ``plot`` command: the runs here, the figure by :mod:`rcsmflc.views.plot`."""
+    from .views import plot  # imports matplotlib: only for this command
+
+    if (args.scenario is None) == (args.sweep is None):
+        raise ConfigError("plot: give a SCENARIO or --sweep RESULTS.jsonl (one of the two)")
+    if args.sweep is not None and (args.controllers or args.overrides or args.seed is not None
+                                   or args.robot):
+        raise ConfigError("--sweep: --controllers, --set, --seed and --robot apply to a "
+                          "SCENARIO only")
+    out = plot.check_out(args.out if args.out is not None else plot.default_out(args))
+    plt = plot.matplotlib_pyplot()
+    if args.sweep is not None:
+        rows = plot.read_sweep(args.sweep)
+        fig = plot.sweep_figure(plt, rows, title=f"sweep {Path(args.sweep).name}")
+    else:
+        from .runs.runner import run
+
+        names = plot.controller_names(args.controllers)
+        robot = None if args.robot is None else os.path.abspath(args.robot)
+        scns = [laws.load(args.scenario, args.overrides, n, args.seed, robot) for n in names]
+        results = []
+        for name, scn in zip(names, scns):
+            try:
+                results.append(run(scn))
+            except (PlantFault, FloatingPointError) as exc:
+                print(f"rcsmflc: run failed: {name}: {exc} (no file written)", file=sys.stderr)
+                return 1
+        fig = plot.run_figure(plt, results, names)
+    plot.save(fig, out)
+    plt.close(fig)
+    print(f"rcsmflc: plot written: {out}")
+    return 0
+
+
+# -- sweep ---------------------------------------------------------------------------------------------
+def _record_worst(spec, lines: list[dict], order: list[str], k: int, quiet: bool) -> list[dict]:
+    """Re-run the ``k`` worst runs of each controller here and write their recordings
+    (``recordings/<spec>/<controller>-worst<i>-<task>.rrd``); a run is deterministic, so the
+    re-run is the same run.  A run that cannot be built (its error line says why) is skipped
+    for the next worst; a run that failed on the way is recorded up to its fault."""
+    from .runs import sweep
+    from .runs.runner import run
+    from .views import recording
+
+    by_id = {t.id: t for t in spec.tasks}
+    made = []
+    for ctl in order:
+        i = 0
+        for ln in sweep.worst(lines, ctl):
+            if i == k:
+                break
+            task = by_id[ln["task"]]
+            path = Path("recordings") / spec.name / f"{ctl}-worst{i + 1}-{task.id}.rrd"
+            try:
+                scn = laws.load(task.ref, task.set_args(), task.controller, task.seed)
+                res = run(scn, partial=True, bodies=True)
+            except ConfigError as exc:
+                if not quiet:
+                    print(f"rcsmflc: {ctl}: {task.id} not recorded, it cannot run: "
+                          f"{sweep._one_line(exc)}", file=sys.stderr)
+                continue
+            i += 1
+            try:
+                recording.write([res], path)
+            except recording.RecordingError as exc:
+                print(f"rcsmflc: error: {exc} (no file written)", file=sys.stderr)
+                continue
+            made.append({"controller": ctl, "rank": i, "task": task.id, "path": str(path)})
+            if not quiet:
+                print(f"rcsmflc: recorded {ctl} worst {i}: {path}", file=sys.stderr)
+    return made
 
 
 # -- compare ----------------------------------------------------------------------------------------
@@ -538,16 +610,16 @@ def _compare_scenario(args, name: str, robot):
     """The scenario of one row: ``name`` as the speed law, or with ``--heading`` as the
     heading loop's controller."""
     if args.heading is not None:
-        return scenarios.load(args.scenario, [*args.overrides, f"heading.controller={name}"],
+        return laws.load(args.scenario, [*args.overrides, f"heading.controller={name}"],
                               None, args.seed, robot)
-    return scenarios.load(args.scenario, args.overrides, name, args.seed, robot)
+    return laws.load(args.scenario, args.overrides, name, args.seed, robot)
 
 
 def _compare(args) -> int:
-    from .runner import run
+    from .runs.runner import run
 
     robot = _robot_path(args)
-    scn0 = scenarios.load(args.scenario, args.overrides, None, args.seed, robot)
+    scn0 = laws.load(args.scenario, args.overrides, None, args.seed, robot)
     names = _compare_names(args, scn0)
     # every controller's scenario is validated before anything runs
     scns = [_compare_scenario(args, n, robot) for n in names]

@@ -1,7 +1,7 @@
 """Shared fixtures of the controller, fuzzy and CLI tests.
 
 * ``controller_name`` is parametrized over every registered controller
-  (:func:`rcsmflc.controller.names`), ``welding_scenario`` over every built-in scenario of
+  (:func:`rcsmflc.control.base.names`), ``welding_scenario`` over every built-in scenario of
   the welding process: plant ``welding`` (the cooling rate) or ``lti`` (the shipped lti
   scenarios are its other thermal outputs, NS and HZ), read from ``scenarios/`` at
   collection time.
@@ -18,14 +18,18 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+from collections import defaultdict
+from pathlib import Path
 
+import pyarrow as pa
+import pyarrow.compute as pc
 import pytest
 from hypothesis import HealthCheck, Phase, settings
+from rerun.chunk import RrdReader
 
 from rcsmflc import cli as cli_module
-from rcsmflc import controller as controllers
-from rcsmflc import scenario as scenarios
-
+from rcsmflc.control import base as controllers
+from rcsmflc.runs import scenario as scenarios
 
 # Controller updates are microseconds, but the first call of a test pays imports: no deadline.
 # No "explain" phase: its line tracing of a failing example costs tens of seconds per test.
@@ -167,3 +171,38 @@ def _recordings_in_tmp(tmp_path, monkeypatch):
     """Runs write their default recording under ``recordings/`` of the working directory:
     keep the test session's files out of the checkout."""
     monkeypatch.chdir(tmp_path)
+
+
+# -- reading recordings back (tests/views, tests/plants) ----------------------------------------
+def read_rrd(path: Path) -> dict[str, list[pa.RecordBatch]]:
+    """Entity path (without the leading /) -> the record batches of its chunks."""
+    out: dict[str, list[pa.RecordBatch]] = defaultdict(list)
+    for chunk in RrdReader(path).stream().to_chunks():
+        out[chunk.entity_path.lstrip("/")].append(chunk.to_record_batch())
+    return out
+
+
+def texts(batches) -> list[str]:
+    """The text lines of an entity's TextLog rows."""
+    return [t for rb in batches if "TextLog:text" in rb.schema.names
+            for t in pc.list_flatten(rb.column("TextLog:text")).to_pylist()]
+
+
+def assert_close_tree(expected, actual, rtol: float = 1e-9, where: str = "") -> None:
+    """``actual`` equals ``expected`` (parsed JSON or TOML) in every key, length, string and
+    integer, and every float to a relative tolerance ``rtol``: float output differs across
+    machines in its last digits (BLAS, CPUs), so no test compares it to the last digit."""
+    if isinstance(expected, dict):
+        assert isinstance(actual, dict) and sorted(actual) == sorted(expected), where
+        for k in expected:
+            assert_close_tree(expected[k], actual[k], rtol, f"{where}.{k}")
+    elif isinstance(expected, list):
+        assert isinstance(actual, list) and len(actual) == len(expected), where
+        for i, (a, b) in enumerate(zip(expected, actual)):
+            assert_close_tree(a, b, rtol, f"{where}[{i}]")
+    elif isinstance(expected, float) and not isinstance(actual, bool):
+        assert isinstance(actual, (int, float)), where
+        assert actual == pytest.approx(expected, rel=rtol, abs=0, nan_ok=True), where
+    else:
+        assert actual == expected, where
+

@@ -22,7 +22,7 @@ from pathlib import Path
 import pytest
 from conftest import required_overrides
 
-from rcsmflc import controller as controllers
+from rcsmflc.control import base as controllers
 
 STEP_SCENARIO = "welding-step"
 STEP_SIZE = 50.0  # the welding-step set-point change, 0 -> 50 K/s
@@ -86,7 +86,7 @@ def test_subprocess_bad_input_exits_2_with_one_line(run_cli, args, field):
 
 def test_list_names_the_builtin_scenarios(cli):
     """`rcsmflc list` exits 0 and prints one line per built-in scenario, welding-step among them."""
-    from rcsmflc import scenario as scenarios
+    from rcsmflc.runs import scenario as scenarios
 
     rc, out, _ = cli(["list"])
     assert rc == 0
@@ -194,7 +194,7 @@ def test_valid_toml_file_path_runs(cli, tmp_path):
 # -- welding figures --------------------------------------------------------------------------
 def test_welding_step_converges_within_1_percent(cli_json, scenario_phases):
     """welding-step with the default RC-SMFLC: converged, final |e| <= 1 % of the 50 K/s step."""
-    from rcsmflc import scenario as scenarios
+    from rcsmflc.runs import scenario as scenarios
 
     scn = scenarios.load(STEP_SCENARIO)
     _, _, start, end = scenario_phases(STEP_SCENARIO)[0]
@@ -327,7 +327,7 @@ def test_a_viewer_that_stops_reading_is_given_up_on_with_a_warning(run_cli, tmp_
     """`--connect` to a server that answers the HTTP/2 handshake and then reads nothing more:
     the run still ends (exit 0, its table printed) after the live send's bound, with one
     warning line, and the --rrd file complete."""
-    from rcsmflc.recording import LIVE_TIMEOUT_S
+    from rcsmflc.views.recording import LIVE_TIMEOUT_S
 
     server = listener()
 

@@ -2,7 +2,7 @@
 
     python tools/ablation.py [--seeds 4] [--only NAME,...]
 
-For every remedy of ``rcsmflc.rc_smflc.RCParams`` the law is run with that one remedy
+For every remedy of ``rcsmflc.control.rc_smflc.RCParams`` the law is run with that one remedy
 disabled (all others at their defaults) and one Markdown row gives the worst figures of the
 checks ``tools/against_pi.py`` reports, each against the tuned PI of the same scenario:
 
@@ -26,8 +26,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import against_pi  # noqa: E402
 
-from rcsmflc import scenario as scenarios  # noqa: E402
-from rcsmflc.runner import run  # noqa: E402
+from rcsmflc.runs import scenario as scenarios  # noqa: E402
+from rcsmflc.runs.runner import run  # noqa: E402
 
 #: remedy -> the override that disables it
 ABLATIONS = {

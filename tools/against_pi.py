@@ -4,7 +4,7 @@
                                [--seeds N]
 
 Prints Markdown tables (the ones in ``docs/results.md``), every figure from a full run through
-:func:`rcsmflc.runner.run` with the shipped settings: the RC-SMFLC laws with their defaults,
+:func:`rcsmflc.runs.runner.run` with the shipped settings: the RC-SMFLC laws with their defaults,
 the PI with the scenario's tuning (rover: critical damping from the nominal robot, resolved
 at run time; welding: the least-IAE gains of ``tools/tune_pi.py``).  Nothing is tuned per
 row.
@@ -45,13 +45,13 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
-
 import tune_pi
 
-from rcsmflc import scenario as scenarios
-from rcsmflc.plant import PlantFault
-from rcsmflc.runner import run
-from rcsmflc.welding import DEN, NUM
+from rcsmflc.plants.base import PlantFault
+from rcsmflc.plants.welding import DEN, NUM
+from rcsmflc.runs import laws
+from rcsmflc.runs import scenario as scenarios
+from rcsmflc.runs.runner import run
 
 RC_LAWS = ("rcsmflc",)
 ALL = RC_LAWS + ("pid",)
@@ -129,7 +129,7 @@ def _lti_file(tmp: Path, tag: str, num, den, u_max: float, base: str = "welding-
     ``plant = "lti"`` with other coefficients (a scenario is data: written as a file, run
     like any other)."""
     ws = scenarios.load(base)
-    pid = ws.controller_params("pid")
+    pid = laws.params_of(ws, "pid")
     phases = ", ".join(f'{{ name = "{ph.name}", duration_s = {ph.duration_s!r}, '
                        + ("" if ph.start is None else f"start = {ph.start!r}, ")
                        + f"end = {ph.end!r} }}" for ph in ws.phases)
@@ -277,7 +277,7 @@ def fixed_pi(points: int = FIXED_PI_POINTS) -> str:
         return min(((kp, ki) for kp, ki, f in grid if count(f) == n),
                    key=lambda g: tune_pi.iae(*g))
 
-    nominal = scenarios.load("welding-step").controller_params("pid")
+    nominal = laws.params_of(scenarios.load("welding-step"), "pid")
     least = tune_pi.iae(nominal["kp"], nominal["ki"])
     out = ["### The best fixed PI for the whole welding family", "",
            f"{points} × {points} log-spaced (kp, ki), kp {tune_pi.KP_RANGE[0]:g}–"

@@ -25,7 +25,7 @@ What is measured
    [0, 7] (delta = 1, centres 0.5 .. 6.5, shoulders at both ends, the top subset mapping
    onto itself), singleton input, product inference, centroid defuzzification:
 
-   * ours: ``rcsmflc.fuzzy.infer_shift(u, 0, 7, 7, +1)`` (``infer_shift_us``);
+   * ours: ``rcsmflc.control.fuzzy.infer_shift(u, 0, 7, 7, +1)`` (``infer_shift_us``);
    * simpful: a Sugeno ``FuzzySystem`` whose crisp consequents are the centres of U_{i+1};
      its weighted average is exactly eq. (45) (``simpful_update_us``);
    * scikit-fuzzy: ``ControlSystemSimulation`` (Mamdani, min implication, max aggregation,
@@ -81,14 +81,14 @@ import platform
 import statistics
 import sys
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from importlib import metadata
-from collections.abc import Callable
 
 import numpy as np
 
-from rcsmflc import controller
-from rcsmflc.fuzzy import infer_shift
+from rcsmflc.control import base as controller
+from rcsmflc.control.fuzzy import infer_shift
 
 # Controller workload: 100 Hz loop, actuator 0..10, set-point 1 with a 2 s sinusoid on y.
 DT_S = 0.01
@@ -232,7 +232,7 @@ def build_skfuzzy(fine_grid: bool = False, triangular_consequents: bool = False)
     x_in = np.linspace(LO, HI, 20 * N_SUBSETS + 1)
     ant = ctrl.Antecedent(x_in, "u")
     for i, c in enumerate(CENTRES):
-        if i == 0:  # shoulder: degree 1 below the first centre, as in rcsmflc.fuzzy
+        if i == 0:  # shoulder: degree 1 below the first centre, as in rcsmflc.control.fuzzy
             abcd = [LO - 1, LO - 1, c, CENTRES[1]]
         elif i == N_SUBSETS - 1:
             abcd = [CENTRES[i - 1], c, HI + 1, HI + 1]

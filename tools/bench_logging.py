@@ -40,10 +40,10 @@ from pathlib import Path
 
 import numpy as np
 
-from rcsmflc import recording
-from rcsmflc import scenario as scenarios
 from rcsmflc.config import ConfigError
-from rcsmflc.runner import RunResult, Trace, run
+from rcsmflc.runs import scenario as scenarios
+from rcsmflc.runs.runner import RunResult, Trace, run
+from rcsmflc.views import recording
 
 
 def ends_only(result: RunResult) -> RunResult:

@@ -5,7 +5,7 @@
 Measures, in one process, ``repeats`` rounds after one uncounted run (medians reported):
 
 ``scenario_steps_per_s``
-    physics steps per wall second of the scenario's stepping loop (``rcsmflc.runner.run``,
+    physics steps per wall second of the scenario's stepping loop (``rcsmflc.runs.runner.run``,
     its ``wall_time_s`` less the bare chunks run inside it): physics, the hybrid law, the
     adaptive term, the plant's fault checks and the per-step bookkeeping.  Building the
     world before the loop and the metrics after it are setup and reporting, reported apart
@@ -33,9 +33,9 @@ import time
 
 import mujoco
 
-from rcsmflc import scenario as scenarios
-from rcsmflc.rover_run import build_plant
-from rcsmflc.runner import run
+from rcsmflc.runs import scenario as scenarios
+from rcsmflc.runs.rover_run import build_plant
+from rcsmflc.runs.runner import run
 
 
 class BareStepper:

@@ -3,7 +3,7 @@
     python tools/figures.py [--out docs/figures] [--only fig25 ...]
 
 Each figure is a full run of a shipped scenario (default seed, no overrides), drawn by
-:func:`rcsmflc.plot.run_figure` with the RC-SMFLC (robust, the default) against the tuned PI
+:func:`rcsmflc.views.plot.run_figure` with the RC-SMFLC (robust, the default) against the tuned PI
 and, where it shows how the paper's law fails, the faithful law.  Needs the ``[plots]``
 extra (matplotlib).  The files are PNG, 1200 px wide; each is written to a temporary file
 and renamed.  ``sweep-plant-robustness.png`` is ``rcsmflc plot --sweep`` of the shipped
@@ -20,9 +20,9 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO))
 
-from rcsmflc import plot  # noqa: E402
-from rcsmflc import scenario as scenarios  # noqa: E402
-from rcsmflc.runner import run  # noqa: E402
+from rcsmflc.runs import scenario as scenarios  # noqa: E402
+from rcsmflc.runs.runner import run  # noqa: E402
+from rcsmflc.views import plot  # noqa: E402
 
 BOTH = ("rcsmflc", "pid")
 ALL3 = ("rcsmflc", "pid", "rcsmflc-faithful")

@@ -26,8 +26,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))  # run from a checkout too
 
-from rcsmflc.rover import RoverPlant, roll_pitch_from_quat  # noqa: E402
-from rcsmflc.terrain import GradeProfile  # noqa: E402
+from rcsmflc.plants.rover import RoverPlant, roll_pitch_from_quat  # noqa: E402
+from rcsmflc.plants.terrain import GradeProfile  # noqa: E402
 
 V_D_MPS = 4.2
 KP_PER_S = 2.0

@@ -14,11 +14,11 @@ from __future__ import annotations
 import argparse
 import sys
 
-from rcsmflc import controller as controllers
-from rcsmflc import scenario as scenarios
 from rcsmflc.config import ConfigError
-from rcsmflc.plant import PlantFault
-from rcsmflc.runner import run
+from rcsmflc.control import base as controllers
+from rcsmflc.plants.base import PlantFault
+from rcsmflc.runs import scenario as scenarios
+from rcsmflc.runs.runner import run
 
 # The rover's adaptive term: the laws the rover issue compares (the rest need f_hat/b_hat of
 # a second-order plant, or repeated trials, and are welding baselines).

@@ -18,9 +18,9 @@ import sys
 import tempfile
 from pathlib import Path
 
-from rcsmflc import rulebase
-from rcsmflc import scenario as scenarios
-from rcsmflc.runner import run
+from rcsmflc.control import rulebase
+from rcsmflc.runs import scenario as scenarios
+from rcsmflc.runs.runner import run
 
 #: one grade where rover-uphill has two: one operating point of F_RC after the flat
 ONE_GRADE = ("terrain.segments.1.grade=0.1",)

@@ -3,8 +3,8 @@
     python tools/tune_pi.py [--scenario welding-step] [--json]
 
 A deterministic search over the PI gains (kd = 0) of ``[controller.pid]``, each candidate
-judged by a full run of the scenario through :func:`rcsmflc.runner.run` (so the IAE is the
-metric of :mod:`rcsmflc.metrics`, the plant and its saturation the real ones):
+judged by a full run of the scenario through :func:`rcsmflc.runs.runner.run` (so the IAE is the
+metric of :mod:`rcsmflc.runs.metrics`, the plant and its saturation the real ones):
 
 1. a coarse grid, :data:`GRID_POINTS` x :data:`GRID_POINTS` gains spaced evenly in log10 over
    :data:`KP_RANGE` x :data:`KI_RANGE`;
@@ -27,8 +27,8 @@ import sys
 
 import numpy as np
 
-from rcsmflc import scenario as scenarios
-from rcsmflc.runner import run
+from rcsmflc.runs import scenario as scenarios
+from rcsmflc.runs.runner import run
 
 #: coarse grid bounds (plant-input units per output unit, and per unit·s) and size
 KP_RANGE = (1e-3, 1.0)

@@ -12,7 +12,7 @@ what the law's event period trades.
     the input capped at multiples of u*: the plant's impulse response is positive, so an
     input that never exceeds u* keeps y below its response to u* held from the first
     sample, and no controller that does not overdrive the torch beats that.  Each optimum
-    input is replayed through :func:`rcsmflc.runner.run` (the IAE given is the replay's).
+    input is replayed through :func:`rcsmflc.runs.runner.run` (the IAE given is the replay's).
     Then the same with the input's first 1, 2 and 3 event periods fixed to RC-SMFLC's own
     opening on welding-step: what the rest of the run could still reach after the moves a
     model-free law makes before the plant's answer can size the next.
@@ -28,7 +28,7 @@ what the law's event period trades.
     it is free.  ``growth``, ``lead_s`` and ``drop_samples`` are searched over a grid per
     cell, so each figure is the best any such search can do at that event period and first
     step.  The runs go through
-    :func:`rcsmflc.runner.run`, so the plant, its limits and the IAE are the real ones.
+    :func:`rcsmflc.runs.runner.run`, so the plant, its limits and the IAE are the real ones.
 ``law``
     RC-SMFLC itself with one parameter moved toward what the oracle needs (a shorter event
     period, a larger first step), the rest shipped: welding-step's IAE, settling and TV; the
@@ -52,11 +52,11 @@ from dataclasses import dataclass, field
 import numpy as np
 from against_pi import failed_plants, family_failures, fmt, run_summary
 
-from rcsmflc import scenario as scenarios
-from rcsmflc import controller as controllers
-from rcsmflc.controller import Controller, register
-from rcsmflc.rc_smflc import RCParams
-from rcsmflc.runner import discrete_plant, run
+from rcsmflc.control import base as controllers
+from rcsmflc.control.base import Controller, register
+from rcsmflc.control.rc_smflc import RCParams
+from rcsmflc.runs import scenario as scenarios
+from rcsmflc.runs.runner import discrete_plant, run
 
 SCENARIO = "welding-step"
 #: the searched grid of the oracle: step growth per event, and the switch's lead (s)
@@ -88,7 +88,6 @@ class OracleParams:
     drop_samples: int = 0
 
 
-@register
 class OracleSearch(Controller):
     """Exponential reach, a drop, then the exact equilibrium input: not a controller, a
     bound."""
@@ -137,7 +136,6 @@ class PlaybackParams:
     inputs: list[float] = field(default_factory=lambda: [0.0])
 
 
-@register
 class Playback(Controller):
     """Plays ``inputs`` back, one per sample, whatever the output: a floor's optimum input
     replayed through the real plant and metrics."""
@@ -153,6 +151,10 @@ class Playback(Controller):
         u = self.p.inputs[min(self._k, len(self.p.inputs) - 1)]
         self._k += 1
         return u
+
+
+# the tool's two controllers join the registry, so `run` and the CLI can build them by name
+register(OracleSearch, Playback)
 
 
 def impulse_response(plant, n: int) -> np.ndarray:

@@ -1,0 +1,49 @@
+"""How a command stops on a signal: the exit statuses, the one handler of SIGINT and SIGTERM,
+and how the messages name the stop.  Shared by :mod:`rcsmflc.cli` and :mod:`rcsmflc.runs.sweep`.
+
+The handler raises :class:`KeyboardInterrupt` for SIGINT and
+:class:`rcsmflc.plants.base.Terminated` (a KeyboardInterrupt) for SIGTERM, so a run keeps its
+samples either way; once the command's outcome is decided (its output complete) a signal
+changes nothing.
+"""
+
+from __future__ import annotations
+
+import signal
+
+from ..plants.base import Terminated
+
+#: exit status after Ctrl-C (128 + SIGINT, as a shell reports it)
+EXIT_INTERRUPTED = 130
+#: exit status after SIGTERM (128 + SIGTERM): stopped as by Ctrl-C, but a shell, a service
+#: manager or a batch system that sent SIGTERM sees its own signal in the status
+EXIT_TERMINATED = 143
+#: exit status when stdout was closed before the output was complete (128 + SIGPIPE: what
+#: a shell reports for a command killed by SIGPIPE, e.g. ``seq 1000000 | head -1``)
+EXIT_BROKEN_PIPE = 141
+#: the signals that stop a command the way Ctrl-C does
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+
+class Stop:
+    """What the signal handler knows: which signal stopped the command, and whether its
+    outcome is decided (the output complete), after which a signal changes nothing."""
+
+    signum: int | None = None
+    decided = False
+
+
+def on_stop_signal(signum, frame) -> None:
+    if Stop.decided:
+        return
+    Stop.signum = signum
+    raise KeyboardInterrupt if signum == signal.SIGINT else Terminated
+
+
+def stop_status() -> int:
+    return EXIT_TERMINATED if Stop.signum == signal.SIGTERM else EXIT_INTERRUPTED
+
+
+def stop_name() -> str:
+    """How the messages name the stop: ``interrupted`` (Ctrl-C) or ``terminated (SIGTERM)``."""
+    return "terminated (SIGTERM)" if Stop.signum == signal.SIGTERM else "interrupted"

@@ -1,0 +1,783 @@
+"""``rcsmflc sweep SPEC.toml``: many runs over scenarios, robots, controllers, seeds and
+parameters, on local processes (default) or a Dask cluster (``--address``).
+
+The spec (TOML)::
+
+    description = "..."                 # optional, one line
+    scenario = "rover-uphill"           # or scenarios = [...]; a path is relative to the spec
+    controllers = ["rcsmflc", "pid"]    # default: each scenario's own controller
+    seeds = [0, 1, 2]                   # or seeds = 3 (0..2); default: the scenario's seed
+    robots = ["models/rover.xml"]       # rover scenarios only (relative to the spec's folder
+                                        # if the file is there, else to the checkout)
+    seed = 0                            # the sweep's own seed, for the [random] draws
+    [grid]                              # every combination of these dotted keys
+    "rover.payload_kg" = [0.0, 12.0]
+    [random]                            # `samples` seeded uniform draws in [lo, hi]
+    samples = 50
+    "terrain.segments.1.grade" = [-0.15, 0.15]
+
+A task is one run; its id is a hash of what defines it (scenario as written, robot, controller,
+seed, overrides), so it is the same whatever the order, the worker count or the executor, and
+a resumed file matches the same spec's tasks.  Each worker returns complete JSON lines; the
+parent appends each as one ``write`` (a line is whole or absent) and, once every task has its
+line, rewrites the file in task order (a temporary file renamed), so a finished sweep's file is
+the same, wall-clock fields aside, however it was run.
+
+Validation (exit 2, before any run): the spec's own keys and types; then each scenario is
+loaded (``scenario.load``) for every robot x controller, and once more with each dotted key
+alone at each of its grid values and at both ends of its random range, so an unknown key, a key
+of the other plant, a list index past the list and a value out of its range are refused naming
+the spec's field.  A combination of valid values that cannot run (a grade beyond the robot's
+motors, a plant fault) is a run's error line, and the sweep goes on.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import hashlib
+import itertools
+import json
+import math
+import multiprocessing
+import os
+import signal
+import sys
+import time
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from ..config import ConfigError, show
+from ..control import base as controllers
+from ..resources import ROOT
+from . import laws
+from . import scenario as scenarios
+from .scenario import toml_literal
+from .stops import stop_name, stop_status
+
+#: the most runs one spec may make (more is a typo, not a study: at ~0.5 s a rover run,
+#: 100,000 runs are ~14 h on two cores)
+MAX_RUNS = 100_000
+#: the most recordings ``--rrd worst:K`` writes per controller
+MAX_WORST = 100
+SPEC_KEYS = ("description", "scenario", "scenarios", "controllers", "seeds", "robots", "seed",
+             "grid", "random")
+#: the run summary's wall-clock fields: the only ones that differ between two runs of a task
+WALL_CLOCK_FIELDS = ("wall_time_s", "real_time_factor")
+#: tasks per batch sent to a worker at most (a batch's lines arrive together)
+MAX_BATCH = 8
+#: batches per worker at least (so the last ones balance the load)
+BATCHES_PER_WORKER = 6
+DEFAULT_OUT_DIR = Path("sweeps")
+
+
+# -- the spec ---------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Task:
+    """One run of the sweep."""
+
+    index: int
+    id: str
+    scenario: str                 # as written in the spec
+    ref: str                      # what scenario.load takes (a built-in name or an absolute path)
+    controller: str
+    seed: int
+    robot: str | None             # as written in the spec
+    robot_path: str | None        # absolute path, or relative to the checkout
+    overrides: tuple[tuple[str, Any], ...]
+
+    def head(self) -> dict:
+        return {"task": self.id, "scenario": self.scenario, "controller": self.controller,
+                "seed": self.seed, "robot": self.robot, "overrides": dict(self.overrides)}
+
+    def set_args(self) -> list[str]:
+        args = [f"{k}={toml_literal(v)}" for k, v in self.overrides]
+        if self.robot_path is not None:
+            args.append(f"rover.robot={toml_literal(self.robot_path)}")
+        return args
+
+
+@dataclass
+class Spec:
+    name: str
+    path: Path
+    tasks: list[Task] = field(default_factory=list)
+
+
+def _check_value(v: Any, where: str) -> None:
+    if isinstance(v, bool) or isinstance(v, (int, str)):
+        return
+    if isinstance(v, float):
+        if not math.isfinite(v):
+            raise ConfigError(f"{where}: must be finite, got {show(v)}")
+        return
+    if isinstance(v, list):
+        for i, x in enumerate(v):
+            _check_value(x, f"{where}[{i}]")
+        return
+    raise ConfigError(f"{where}: a value must be a number, a string, a boolean or an array "
+                      f"of them, got {type(v).__name__} {show(v)}")
+
+
+def _key_name(section: str, key: str) -> str:
+    return f'{section}."{key}"'
+
+
+def _check_dotted(section: str, key: str) -> None:
+    parts = key.split(".")
+    if not key.strip() or not all(p.strip() for p in parts):
+        raise ConfigError(f"{_key_name(section, key)}: not a dotted scenario key "
+                          f"(like \"rover.payload_kg\" or \"terrain.segments.1.grade\")")
+
+
+def _strings(data: dict, key: str) -> list[str]:
+    v = data[key]
+    if not isinstance(v, list) or not v:
+        raise ConfigError(f"{key}: must be a non-empty array of strings, got {show(v)}")
+    for i, x in enumerate(v):
+        if not isinstance(x, str) or not x.strip():
+            raise ConfigError(f"{key}[{i}]: must be a non-empty string, got {show(x)}")
+    dup = sorted({x for x in v if v.count(x) > 1})
+    if dup:
+        raise ConfigError(f"{key}: {dup[0]!r} given twice")
+    return list(v)
+
+
+def _int(v: Any) -> bool:
+    return isinstance(v, int) and not isinstance(v, bool)
+
+
+def _resolve_scenario(ref: str, folder: Path) -> str:
+    if ref in scenarios.builtin():
+        return ref
+    p = Path(ref)
+    return str(p if p.is_absolute() else (folder / p).resolve())
+
+
+def _resolve_robot(ref: str, folder: Path, where: str) -> str:
+    p = Path(ref)
+    if p.is_absolute():
+        cand = p
+    elif (folder / p).exists():
+        cand = (folder / p).resolve()
+    else:
+        cand = ROOT / p
+    if not cand.is_file():
+        raise ConfigError(f"{where}: no robot file {ref!r} (looked in {folder} and {ROOT}; "
+                          f"a .urdf or an MJCF .xml)")
+    return str(cand)
+
+
+def load_spec(path: str | Path) -> Spec:
+    """Read and validate a sweep spec; its tasks in spec order.  ConfigError on bad input."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise ConfigError(f"spec: cannot read {path}: {exc.strerror}") from None
+    except UnicodeDecodeError as exc:
+        raise ConfigError(f"spec: {path} is not UTF-8 text (byte {exc.start})") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"spec: {path} is not valid TOML: {exc}") from None
+    folder = path.resolve().parent
+    unknown = [k for k in data if k not in SPEC_KEYS]
+    if unknown:
+        raise ConfigError(f"unknown key {unknown[0]!r} in the spec (allowed: {', '.join(SPEC_KEYS)})")
+    if "description" in data and not isinstance(data["description"], str):
+        raise ConfigError(f"description: must be a string, got {show(data['description'])}")
+    # scenarios
+    if ("scenario" in data) == ("scenarios" in data):
+        raise ConfigError("scenario: give exactly one of scenario = \"NAME\" or scenarios = [...]")
+    if "scenario" in data:
+        if not isinstance(data["scenario"], str) or not data["scenario"].strip():
+            raise ConfigError(f"scenario: must be a scenario name or .toml path, got "
+                              f"{show(data['scenario'])}")
+        scn_refs, scn_field = [data["scenario"]], "scenario"
+    else:
+        scn_refs, scn_field = _strings(data, "scenarios"), "scenarios"
+    ctl_names = None
+    if "controllers" in data:
+        ctl_names = _strings(data, "controllers")
+        known = controllers.names()
+        for i, c in enumerate(ctl_names):
+            if c not in known:
+                raise ConfigError(f"controllers[{i}]: unknown controller {c!r} (known: "
+                                  f"{', '.join(known)})")
+    seeds = None
+    if "seeds" in data:
+        s = data["seeds"]
+        if _int(s):
+            if not 1 <= s <= MAX_RUNS:
+                raise ConfigError(f"seeds: a count must be in [1, {MAX_RUNS}], got {s}")
+            seeds = list(range(s))
+        elif isinstance(s, list) and s:
+            for i, x in enumerate(s):
+                if not _int(x) or not 0 <= x <= scenarios.MAX_SEED:
+                    raise ConfigError(f"seeds[{i}]: must be an integer in [0, "
+                                      f"{scenarios.MAX_SEED}], got {show(x)}")
+            dup = sorted({x for x in s if s.count(x) > 1})
+            if dup:
+                raise ConfigError(f"seeds: {dup[0]} given twice")
+            seeds = list(s)
+        else:
+            raise ConfigError(f"seeds: must be a count (seeds = 3 means 0, 1, 2) or a non-empty "
+                              f"array of integers, got {show(s)}")
+    sweep_seed = data.get("seed", 0)
+    if not _int(sweep_seed) or not 0 <= sweep_seed < 2**63:
+        raise ConfigError(f"seed: the sweep's seed (for [random]) must be an integer in "
+                          f"[0, 2^63), got {show(sweep_seed)}")
+    robots = _strings(data, "robots") if "robots" in data else None
+    robot_paths = ([_resolve_robot(r, folder, f"robots[{i}]") for i, r in enumerate(robots)]
+                   if robots else None)
+    # grid
+    grid = data.get("grid", {})
+    if not isinstance(grid, dict):
+        raise ConfigError(f"grid: must be a table of dotted keys, got {show(grid)}")
+    for k, vals in grid.items():
+        _check_dotted("grid", k)
+        where = _key_name("grid", k)
+        if isinstance(vals, dict):
+            raise ConfigError(f"{where}: must be an array of values; a dotted key is one quoted "
+                              f"string (\"{k}.x\" = [...]), not a table")
+        if not isinstance(vals, list):
+            raise ConfigError(f"{where}: must be an array of values, got {show(vals)}")
+        if not vals:
+            raise ConfigError(f"{where}: the array is empty (give at least one value)")
+        for i, v in enumerate(vals):
+            _check_value(v, f"{where}[{i}]")
+        canon = [json.dumps(v) for v in vals]
+        dup = [v for v, c in zip(vals, canon) if canon.count(c) > 1]
+        if dup:
+            raise ConfigError(f"{where}: {show(dup[0])} given twice")
+    # random
+    rnd = data.get("random", {})
+    if not isinstance(rnd, dict):
+        raise ConfigError(f"random: must be a table (samples = N and dotted keys = [lo, hi]), "
+                          f"got {show(rnd)}")
+    ranges = {k: v for k, v in rnd.items() if k != "samples"}
+    samples = rnd.get("samples")
+    if samples is not None and (not _int(samples) or not 1 <= samples <= MAX_RUNS):
+        raise ConfigError(f"random.samples: must be an integer in [1, {MAX_RUNS}], got "
+                          f"{show(samples)}")
+    if samples is not None and not ranges:
+        raise ConfigError(f"random.samples: = {samples} but [random] has no ranges (give "
+                          f"\"dotted.key\" = [lo, hi])")
+    if ranges and samples is None:
+        first = _key_name("random", next(iter(ranges)))
+        raise ConfigError(f"random.samples: missing (how many draws of {first}"
+                          f"{' and the others' if len(ranges) > 1 else ''})")
+    for k, r in ranges.items():
+        _check_dotted("random", k)
+        where = _key_name("random", k)
+        if k in grid:
+            raise ConfigError(f"{where}: also in [grid] (a key is swept one way)")
+        if (not isinstance(r, list) or len(r) != 2
+                or not all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in r)):
+            raise ConfigError(f"{where}: must be [lo, hi], two numbers, got {show(r)}")
+        _check_value([float(x) for x in r], where)
+        if r[0] > r[1]:
+            raise ConfigError(f"{where}: lo = {show(r[0])} > hi = {show(r[1])}")
+    if robots is not None and ("rover.robot" in grid or "rover.robot" in ranges):
+        raise ConfigError('grid."rover.robot": not with robots = [...] (give the robots there)')
+    # the count, before anything is loaded
+    n_seeds = len(seeds) if seeds is not None else 1
+    combos = math.prod(len(v) for v in grid.values())
+    n = (len(scn_refs) * (len(robots) if robots else 1) * (len(ctl_names) if ctl_names else 1)
+         * n_seeds * combos * max(samples or 0, 1))
+    if n > MAX_RUNS:
+        raise ConfigError(f"the spec makes {n:,} runs (scenarios x robots x controllers x seeds x "
+                          f"grid combinations x samples), more than {MAX_RUNS:,}")
+    # the random draws: from the spec's seed only, the same for every other dimension
+    draws: list[tuple[tuple[str, Any], ...]] = [()]
+    if ranges:
+        import numpy as np
+
+        rng = np.random.default_rng(np.random.SeedSequence(sweep_seed))
+        cols = []
+        for lo, hi in ranges.values():
+            if _int(lo) and _int(hi):  # integer ends: integers drawn, both ends included
+                cols.append([int(x) for x in rng.integers(lo, hi, size=samples, endpoint=True)])
+            else:
+                cols.append([float(x) for x in rng.uniform(float(lo), float(hi), size=samples)])
+        draws = [tuple((k, cols[j][i]) for j, k in enumerate(ranges)) for i in range(samples)]
+    # validation by the scenario loader, naming the spec's field
+    refs = [_resolve_scenario(r, folder) for r in scn_refs]
+    tasks: list[Task] = []
+    for si, (written, ref) in enumerate(zip(scn_refs, refs)):
+        swhere = f"{scn_field}[{si}]" if scn_field == "scenarios" else "scenario"
+        try:
+            base = laws.load(ref)
+        except ConfigError as exc:
+            raise ConfigError(f"{swhere} {written!r}: {exc}") from None
+        if robots and base.plant != "rover":
+            raise ConfigError(f"robots: {swhere} {written!r} is not a rover scenario (plant = "
+                              f"{base.plant!r}); robots are for rover scenarios only")
+        s_seeds = seeds if seeds is not None else [base.seed]
+        s_ctls = ctl_names if ctl_names is not None else [base.controller_name]
+        for ri, (robot, rpath) in enumerate(zip(robots or [None], robot_paths or [None])):
+            rset = [] if rpath is None else [f"rover.robot={toml_literal(rpath)}"]
+            for ctl in s_ctls:
+                context = f"{swhere} {written!r}, controller {ctl!r}" + (
+                    f", robots[{ri}] {robot!r}" if robot else "")
+                try:
+                    laws.load(ref, rset, ctl, s_seeds[0])
+                except ConfigError as exc:
+                    raise ConfigError(f"{context}: {exc}") from None
+                checks = [(_key_name("grid", k), k, v) for k, vals in grid.items() for v in vals]
+                checks += [(_key_name("random", k), k, v) for k, r in ranges.items() for v in r]
+                for where, k, v in checks:
+                    try:
+                        laws.load(ref, [*rset, f"{k}={toml_literal(v)}"], ctl, s_seeds[0])
+                    except ConfigError as exc:
+                        raise ConfigError(f"{where} = {show(v)} ({context}): "
+                                          f"{str(exc).removeprefix('--set: ')}") from None
+                for seed in s_seeds:
+                    for combo in itertools.product(*grid.values()):
+                        fixed = tuple(zip(grid, combo))
+                        for drawn in draws:
+                            ov = fixed + drawn
+                            ident = json.dumps([written, robot, ctl, seed, [list(x) for x in ov]],
+                                               separators=(",", ":"))
+                            tid = hashlib.sha256(ident.encode()).hexdigest()[:16]
+                            tasks.append(Task(len(tasks), tid, written, ref, ctl, seed, robot,
+                                              rpath, ov))
+    ids = [t.id for t in tasks]
+    if len(set(ids)) != len(ids):  # the same run twice (the same scenario under two spellings)
+        raise ConfigError("the spec makes the same run twice (a scenario or robot listed twice "
+                          "under two names?)")
+    return Spec(name=path.stem, path=path, tasks=tasks)
+
+
+# -- the workers --------------------------------------------------------------------------------
+def _one_line(text: str) -> str:
+    return " ".join(str(text).split())
+
+
+def run_task(task: Task) -> str:
+    """Run one task; its JSON line (never raises but for Ctrl-C)."""
+    from ..plants.base import PlantFault
+    from .runner import run
+
+    line = task.head()
+    try:
+        scn = scenarios.load(task.ref, task.set_args(), task.controller, task.seed)
+        line["result"] = run(scn).summary
+    except ConfigError as exc:
+        line["error"] = _one_line(f"cannot run: {exc}")
+    except PlantFault as exc:
+        line["error"] = _one_line(f"plant fault: {exc}")
+    except FloatingPointError as exc:
+        line["error"] = _one_line(f"numerical error: {exc}")
+    except Exception as exc:  # a bug shows in its line, and the sweep goes on
+        line["error"] = _one_line(f"internal error {type(exc).__name__}: {exc}")
+    return json.dumps(line)
+
+
+def run_batch(tasks: list[Task]) -> list[str]:
+    """Run a batch of tasks in a worker; their lines, in order."""
+    return [run_task(t) for t in tasks]
+
+
+def _worker_init() -> None:
+    # Ctrl-C reaches the whole process group: the parent alone decides what stops
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+# -- the output file ----------------------------------------------------------------------------
+def read_done(out: Path, spec: Spec) -> dict[str, str]:
+    """``--resume``: the complete lines of ``out`` by task id; a truncated last line (an
+    interrupted write) is cut off the file.  ConfigError for a file of another sweep."""
+    by_id = {t.id for t in spec.tasks}
+    try:
+        raw = out.read_bytes()
+    except FileNotFoundError:
+        return {}
+    except OSError as exc:
+        raise ConfigError(f"--resume: cannot read {out}: {exc.strerror}") from None
+    end = raw.rfind(b"\n") + 1
+    if end < len(raw):  # the last line was cut short: drop it
+        with open(out, "r+b") as f:
+            f.truncate(end)
+    done: dict[str, str] = {}
+    for n, line in enumerate(raw[:end].decode("utf-8", "replace").splitlines(), 1):
+        if not line.strip():
+            continue
+        try:
+            obj = json.loads(line)
+            tid = obj["task"]
+            ok = isinstance(obj, dict) and ("result" in obj or "error" in obj)
+        except (ValueError, KeyError, TypeError):
+            ok = False
+        if not ok:
+            raise ConfigError(f"--resume: {out} line {n} is not a sweep line (a task's JSON "
+                              f"object); is it this sweep's output?")
+        if tid not in by_id:
+            raise ConfigError(f"--resume: {out} line {n}: task {tid} is not one of this spec's "
+                              f"runs (the file is another sweep's; use another --out)")
+        done.setdefault(tid, line)
+    return done
+
+
+def _append(fd: int, line: str) -> None:
+    data = (line + "\n").encode()
+    while data:  # one write for a regular file; the loop is for the odd short write
+        data = data[os.write(fd, data):]
+
+
+def _rewrite_in_order(out: Path, spec: Spec, lines: dict[str, str]) -> None:
+    tmp = out.with_name(f".{out.name}.tmp")
+    with open(tmp, "w", encoding="utf-8") as f:
+        for t in spec.tasks:
+            if t.id in lines:
+                f.write(lines[t.id] + "\n")
+    os.replace(tmp, out)
+
+
+# -- progress -------------------------------------------------------------------------------------
+class SweepProgress:
+    """``rcsmflc: sweep NAME [#####.....] 120/500 runs, 2 failed, ETA 1m05s`` on stderr:
+    rewritten in place on a terminal (at most 5 a second), a line every 10 s otherwise."""
+
+    def __init__(self, name: str, total: int, done: int, stream=None) -> None:
+        self.name, self.total, self.done, self.failed = name, total, done, 0
+        self.start_done = done
+        self.stream = stream if stream is not None else sys.stderr
+        self.tty = bool(getattr(self.stream, "isatty", lambda: False)())
+        self.every = 0.2 if self.tty else 10.0
+        self.t0 = time.monotonic()
+        self.last = -1e9
+        self.show(force=True)
+
+    def add(self, failed: bool) -> None:
+        self.done += 1
+        self.failed += failed
+        self.show(force=self.done == self.total)
+
+    def show(self, force: bool = False) -> None:
+        now = time.monotonic()
+        if not force and now - self.last < self.every:
+            return
+        self.last = now
+        frac = self.done / self.total if self.total else 1.0
+        bar = "#" * round(20 * frac) + "." * (20 - round(20 * frac))
+        new = self.done - self.start_done
+        if self.done >= self.total:
+            eta = f"done in {_dur(now - self.t0)}"
+        elif new:
+            eta = f"ETA {_dur((now - self.t0) / new * (self.total - self.done))}"
+        else:
+            eta = "ETA -"
+        text = (f"rcsmflc: sweep {self.name} [{bar}] {self.done}/{self.total} runs, "
+                f"{self.failed} failed, {eta}")
+        self.stream.write(f"\r{text}\x1b[K" if self.tty else f"{text}\n")
+        self.stream.flush()
+
+    def close(self) -> None:
+        if self.tty:
+            self.stream.write("\n")
+            self.stream.flush()
+
+
+def _dur(s: float) -> str:
+    s = int(round(s))
+    return f"{s // 3600}h{s % 3600 // 60:02d}m" if s >= 3600 else (
+        f"{s // 60}m{s % 60:02d}s" if s >= 60 else f"{s}s")
+
+
+# -- the executors ------------------------------------------------------------------------------
+def batches(tasks: list[Task], workers: int) -> list[list[Task]]:
+    """Consecutive batches: about BATCHES_PER_WORKER per worker, at most MAX_BATCH tasks."""
+    if not tasks:
+        return []
+    size = max(1, min(MAX_BATCH, math.ceil(len(tasks) / (workers * BATCHES_PER_WORKER))))
+    return [tasks[i:i + size] for i in range(0, len(tasks), size)]
+
+
+class LocalPool:
+    """A process pool started by spawn (never fork: MuJoCo and Rerun may be imported)."""
+
+    def __init__(self, workers: int) -> None:
+        self.workers = workers
+        self.ex = cf.ProcessPoolExecutor(max_workers=workers,
+                                         mp_context=multiprocessing.get_context("spawn"),
+                                         initializer=_worker_init)
+
+    def submit(self, batch):
+        return self.ex.submit(run_batch, batch)
+
+    def stop(self) -> None:
+        """Stop at once: the running workers are terminated, the queued batches dropped."""
+        procs = list((getattr(self.ex, "_processes", None) or {}).values())
+        self.ex.shutdown(wait=False, cancel_futures=True)
+        for p in procs:
+            if p.is_alive():
+                p.terminate()
+        for p in procs:
+            p.join(5)
+
+    def close(self) -> None:
+        self.ex.shutdown(wait=True)
+
+
+class DaskPool:
+    """The same batches on a running Dask cluster, through distributed's executor."""
+
+    def __init__(self, address: str) -> None:
+        try:
+            from distributed import Client
+        except ImportError:
+            raise ConfigError("--address: needs Dask's distributed, which is not installed: "
+                              "pip install 'rcsmflc[dask]' (and the same on the workers)") from None
+        try:
+            self.client = Client(address, timeout="10s")
+        except (OSError, TimeoutError, ValueError, TypeError) as exc:
+            raise ConfigError(f"--address: cannot reach a Dask scheduler at {address!r}: "
+                              f"{_one_line(exc) or type(exc).__name__}") from None
+        self.workers = max(1, sum(self.client.nthreads().values()))
+        self.ex = self.client.get_executor(pure=False)
+        self.futures: list = []
+
+    def submit(self, batch):
+        f = self.ex.submit(run_batch, batch)
+        self.futures.append(f)
+        return f
+
+    def stop(self) -> None:
+        """Cancel our tasks (a task already running on a worker thread finishes there and
+        is discarded); the cluster's workers are the cluster's, and stay up."""
+        for f in self.futures:
+            f.cancel()
+        self.client.close()
+
+    def close(self) -> None:
+        self.client.close()
+
+
+def execute(pool, tasks: list[Task], on_line) -> None:
+    """Run ``tasks`` on ``pool``; ``on_line(task, line)`` for each as its batch finishes."""
+    pending = {pool.submit(b): b for b in batches(tasks, pool.workers)}
+    for fut in cf.as_completed(pending):
+        for task, line in zip(pending[fut], fut.result()):
+            on_line(task, line)
+
+
+# -- the summary ----------------------------------------------------------------------------------
+def _rank(values: list[float], q: float) -> float | None:
+    """Nearest-rank percentile (no interpolation: exact with infinities)."""
+    if not values:
+        return None
+    v = sorted(values)
+    return v[max(0, math.ceil(q * len(v)) - 1)]
+
+
+def graded(result: dict) -> list[dict]:
+    """The phases judged: on the rover those after the first (flat) one, all elsewhere."""
+    ph = result["phases"]
+    return ph[1:] if result.get("plant") == "rover" and len(ph) > 1 else ph
+
+
+def run_settling(result: dict) -> float:
+    """A run's settling time over its graded phases: the slowest; inf if one never settles."""
+    ts = [p["settling_time_s"] for p in graded(result)]
+    return math.inf if any(t is None for t in ts) else max(ts, default=0.0)
+
+
+def run_iae(result: dict) -> float:
+    return sum(p["iae"] for p in graded(result))
+
+
+def _finite(x: float | None) -> float | None:
+    return None if x is None or not math.isfinite(x) else x
+
+
+def summarize(lines: list[dict], order: list[str]) -> dict:
+    """Per controller: runs, failed, converged (count and fraction of runs: a failed run has
+    not converged), settling over graded phases (median, p95, max: nearest rank over the
+    completed runs; null when a run never settled, counted in ``unsettled``), the largest
+    final |e| of a graded phase, and the median IAE summed over graded phases."""
+    out: dict[str, dict] = {}
+    for name in order + sorted({ln["controller"] for ln in lines} - set(order)):
+        rows = [ln for ln in lines if ln["controller"] == name]
+        if not rows:
+            continue
+        ok = [ln["result"] for ln in rows if "result" in ln]
+        settle = [run_settling(r) for r in ok]
+        conv = sum(bool(r["converged"]) for r in ok)
+        fin = [p["final_abs_error"] for r in ok for p in graded(r)]
+        out[name] = {
+            "runs": len(rows), "failed": len(rows) - len(ok), "converged": conv,
+            "converged_fraction": conv / len(rows),
+            "settling_median_s": _finite(_rank(settle, 0.5)),
+            "settling_p95_s": _finite(_rank(settle, 0.95)),
+            "settling_max_s": _finite(_rank(settle, 1.0)),
+            "unsettled": sum(math.isinf(s) for s in settle),
+            "final_abs_error_max": max(fin) if fin else None,
+            "iae_median": _rank([run_iae(r) for r in ok], 0.5),
+        }
+    return out
+
+
+def worst(lines: list[dict], controller: str) -> list[dict]:
+    """A controller's lines, worst first: failed, then not converged, then the slowest to
+    settle (never first), then the largest IAE; ties by task order (stable)."""
+    def badness(ln):
+        if "error" in ln:
+            return (2, 0.0, 0.0)
+        r = ln["result"]
+        return (0 if r["converged"] else 1, run_settling(r), run_iae(r))
+
+    rows = [ln for ln in lines if ln["controller"] == controller]
+    return sorted(rows, key=badness, reverse=True)
+
+
+def _fmt(v, unit="") -> str:
+    if v is None:
+        return "-"
+    return f"{v:.4g}{unit}"
+
+
+def _settle_cell(c: dict, key: str) -> str:
+    """A settling percentile of a controller's row: an unsettled run makes the upper
+    percentiles it reaches "never"."""
+    v = c[key]
+    unsettled = c["unsettled"] > 0 and c["runs"] > c["failed"]
+    return "never" if v is None and unsettled else _fmt(v)
+
+
+def format_summary(data: dict) -> str:
+    cols = ("controller", "runs", "failed", "converged", "settle med s", "settle p95 s",
+            "settle max s", "unsettled", "final|e| max", "IAE med")
+    rows = [cols]
+    for name, c in data["controllers"].items():
+        rows.append((name, str(c["runs"]), str(c["failed"]),
+                     f"{100 * c['converged_fraction']:.1f} %",
+                     _settle_cell(c, "settling_median_s"), _settle_cell(c, "settling_p95_s"),
+                     _settle_cell(c, "settling_max_s"), str(c["unsettled"]),
+                     _fmt(c["final_abs_error_max"]), _fmt(c["iae_median"])))
+    widths = [max(len(r[i]) for r in rows) for i in range(len(cols))]
+    head = (f"sweep {data['sweep']} | {data['runs']} runs, {data['failed']} failed | "
+            f"lines: {data['out']}")
+    return "\n".join([head] + ["  ".join(c.ljust(w) if i == 0 else c.rjust(w)
+                                         for i, (c, w) in enumerate(zip(r, widths))) for r in rows])
+
+
+# -- the command --------------------------------------------------------------------------------
+def parse_worst(text: str | None) -> int | None:
+    if text is None:
+        return None
+    kind, _, k = text.partition(":")
+    if kind != "worst" or not k.isdigit() or not 1 <= int(k) <= MAX_WORST:
+        raise ConfigError(f"--rrd: expected worst:K with K in 1..{MAX_WORST} (the K worst runs "
+                          f"of each controller, re-run and recorded), got {text!r}")
+    return int(k)
+
+
+def default_workers() -> int:
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:
+        return os.cpu_count() or 1
+
+
+def main(args, check_recording=None, record_worst=None) -> int:
+    """``rcsmflc sweep``: see :mod:`rcsmflc.cli` for the conventions (exit statuses).
+
+    With ``--rrd worst:K`` the command line hands in how a recording path is checked
+    (``check_recording(path)``, before anything runs) and how the worst runs are recorded
+    (``record_worst(spec, lines, order, k, quiet)`` -> what was written): recordings are the
+    views' business, not the sweep's."""
+    k_worst = parse_worst(args.rrd)
+    if args.workers is not None and args.address is not None:
+        raise ConfigError("--workers: not with --address (the cluster's workers run the tasks)")
+    if args.workers is not None and not 1 <= args.workers <= 1024:
+        raise ConfigError(f"--workers: must be in 1..1024, got {args.workers}")
+    spec = load_spec(args.spec)
+    out = Path(args.out) if args.out else DEFAULT_OUT_DIR / f"{spec.name}.jsonl"
+    if out.suffix != ".jsonl" or out.is_dir():
+        raise ConfigError(f"--out: {str(out)!r} must be a file name ending in .jsonl")
+    if out.exists() and out.stat().st_size > 0 and not args.resume:
+        raise ConfigError(f"--out: {out} exists; --resume continues it (skips the runs done), "
+                          f"or remove it / choose another --out")
+    if k_worst:
+        check_recording(Path("recordings") / spec.name / "worst.rrd")
+    done = read_done(out, spec) if args.resume else {}
+    todo = [t for t in spec.tasks if t.id not in done]
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        fd = os.open(out, os.O_WRONLY | os.O_CREAT | os.O_APPEND, 0o644)
+    except OSError as exc:
+        raise ConfigError(f"--out: cannot write {out}: {exc.strerror}") from None
+    quiet = args.json or args.quiet
+    lines = dict(done)
+    t0 = time.monotonic()
+    pool = None
+    progress = None
+    try:
+        if todo:
+            pool = (DaskPool(args.address) if args.address is not None
+                    else LocalPool(min(args.workers or default_workers(), len(todo))))
+            if not quiet:
+                progress = SweepProgress(spec.name, len(spec.tasks), len(done))
+
+            def on_line(task, line):
+                _append(fd, line)
+                lines[task.id] = line
+                if progress is not None:
+                    progress.add('"error":' in line and '"result":' not in line)
+
+            execute(pool, todo, on_line)
+            pool.close()
+            pool = None
+    except KeyboardInterrupt:
+        if pool is not None:
+            pool.stop()
+        if progress is not None:
+            progress.close()
+        os.close(fd)
+        print(f"rcsmflc: sweep {stop_name()} after {len(lines)} of {len(spec.tasks)} "
+              f"runs; {out} holds their lines (--resume continues)", file=sys.stderr)
+        return stop_status()
+    except cf.process.BrokenProcessPool as exc:
+        pool.stop()
+        os.close(fd)
+        print(f"rcsmflc: sweep failed: a worker process died ({exc}); {out} holds the "
+              f"{len(lines)} lines so far (--resume continues)", file=sys.stderr)
+        return 1
+    except ConfigError:
+        os.close(fd)
+        raise
+    except Exception as exc:  # a lost cluster, a scheduler error: the lines so far are kept
+        if pool is not None:
+            try:
+                pool.stop()
+            except Exception:
+                pass
+        os.close(fd)
+        print(f"rcsmflc: sweep failed: {type(exc).__name__}: {_one_line(exc)}; {out} holds the "
+              f"{len(lines)} lines so far (--resume continues)", file=sys.stderr)
+        return 1
+    if progress is not None:
+        progress.close()
+    os.close(fd)
+    _rewrite_in_order(out, spec, lines)
+    parsed = [json.loads(lines[t.id]) for t in spec.tasks]
+    order = list(dict.fromkeys(t.controller for t in spec.tasks))
+    per = summarize(parsed, order)
+    data = {"sweep": spec.name, "runs": len(parsed),
+            "failed": sum("error" in ln for ln in parsed), "controllers": per,
+            "out": str(out), "resumed": len(done), "wall_time_s": time.monotonic() - t0}
+    if k_worst:
+        data["recordings"] = record_worst(spec, parsed, order, k_worst, quiet)
+    if args.json:
+        print(json.dumps(data))
+    else:
+        print(format_summary(data))
+        if not args.quiet:
+            extra = f", {len(done)} from the file" if done else ""
+            print(f"sweep {spec.name}: {len(parsed)} runs ({data['failed']} failed{extra}) in "
+                  f"{data['wall_time_s']:.1f} s; lines: {out}")
+    return 0
+
