@@ -2,7 +2,7 @@
 
     python tools/ablation.py [--seeds 4] [--only NAME,...]
 
-For every remedy of ``rcsmflc.control.rc_smflc.RCParams`` the law is run with that one remedy
+For every remedy of ``rcsmflc.control.rc_params.RCParams`` the law is run with that one remedy
 disabled (all others at their defaults) and one Markdown row gives the worst figures of the
 checks ``tools/against_pi.py`` reports, each against the tuned PI of the same scenario:
 

@@ -54,7 +54,7 @@ from against_pi import failed_plants, family_failures, fmt, run_summary
 
 from rcsmflc.control import base as controllers
 from rcsmflc.control.base import Controller, register
-from rcsmflc.control.rc_smflc import RCParams
+from rcsmflc.control.rc_params import RCParams
 from rcsmflc.runs import scenario as scenarios
 from rcsmflc.runs.runner import discrete_plant, run
 

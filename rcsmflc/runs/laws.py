@@ -13,7 +13,7 @@ from __future__ import annotations
 from ..config import ConfigError, build, show
 from ..control import base as controllers
 from ..control.heading import HeadingParams
-from ..control.rc_smflc import RCParams
+from ..control.rc_params import RCParams
 from .scenario import DISCRETE_PLANTS, Scenario
 
 #: the laws that read their parameters flat in the table

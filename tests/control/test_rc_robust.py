@@ -13,7 +13,7 @@ import math
 import numpy as np
 import pytest
 
-from rcsmflc.control import rc_smflc
+from rcsmflc.control import rc_search, rc_setpoint
 from rcsmflc.plants.welding import DEN, NUM
 from rcsmflc.runs import scenario as scenarios
 from rcsmflc.runs.runner import run
@@ -163,7 +163,7 @@ def test_a_new_disturbance_ends_the_wait_for_the_last_crossings_lag(monkeypatch)
     law settled on tiny excursions, the +10 % grade's IAE without that rule is over twice the
     default's (measured 0.160 against 0.042 m)."""
     on = _summary("rover-sideslope", [], "rcsmflc", None)["phases"][1]
-    monkeypatch.setattr(rc_smflc, "NEW_EXCURSION_RATIO", math.inf)
+    monkeypatch.setattr(rc_search, "NEW_EXCURSION_RATIO", math.inf)
     off = _summary("rover-sideslope", [], "rcsmflc", None)["phases"][1]
     assert on["name"] == "uphill-10%"
     assert off["iae"] > 2.0 * on["iae"]
@@ -291,7 +291,7 @@ def test_the_drift_keeps_its_time_constant_when_events_cover_a_dead_time(tmp_pat
                     if q["name"] == "ramp")["final_abs_error"] / 80.0
 
     on = behind()
-    monkeypatch.setattr(rc_smflc, "DRIFT_KEEPS_SECONDS", False)
+    monkeypatch.setattr(rc_setpoint, "DRIFT_KEEPS_SECONDS", False)
     assert on <= 0.005 and behind() > 3.0 * on
 
 

@@ -13,8 +13,8 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from rcsmflc.control import base as controllers
-from rcsmflc.control import rc_smflc
-from rcsmflc.control.rc_smflc import next_mode
+from rcsmflc.control import rc_timing
+from rcsmflc.control.rc_core import next_mode
 
 DT = 0.02
 U_MIN, U_MAX = 0.0, 10.0
@@ -201,7 +201,7 @@ def test_robust_waits_for_the_first_moves_answer_then_searches_on_without_it():
     ctl.update(0.0, 100.0, 0.0, 0)  # the first event: the first move
     first = ctl.u
     assert first > 0.0
-    for _ in range(rc_smflc.ANSWER_WAIT_EVENTS):
+    for _ in range(rc_timing.ANSWER_WAIT_EVENTS):
         ctl.update(0.0, 100.0, 0.0, 0)
     assert ctl.u == first and ctl.expansions == 0
     for _ in range(3):

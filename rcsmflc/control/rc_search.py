@@ -1,0 +1,101 @@
+"""The robust RC-SMFLC's bracket search: how wide the next step of u is.
+
+The paper narrows at every crossing (eq. 44) and never widens again, so after a change of
+the plant u* can lie outside the bracket and the shrunken delta takes minutes to reach it
+(SPEC §1.2).  Between crossings this part sets delta instead: an exponential search while
+sigma does not shrink, a secant landing while it does, a wait while the plant has not yet
+answered the last crossing, and a floor.  Parameters ``expand_factor``, ``landing``,
+``bracket_margin`` (applied by the law's narrowing), ``lag_refractory`` and
+``min_delta_frac``.
+"""
+
+from __future__ import annotations
+
+import math
+
+#: an error beyond this many times the last excursion's peak (or the noise threshold, if
+#: larger) is a new disturbance: the law stops waiting out the lag of the last crossing and
+#: widens its search
+NEW_EXCURSION_RATIO = 2.0
+
+
+class BracketSearch:
+    """Has sigma crossed 0 (narrow to the bracket), and if not, how wide is the next subset?
+
+    It keeps the side of sigma, its last value, the excursions between crossings (their
+    peaks of |ebar|, for the new-disturbance rule here and the limit-cycle test of
+    :class:`~rcsmflc.control.rc_timing.PlantTiming`), the events since the last crossing and
+    the last step (``moved``, set by the law: the secant's run).
+
+    Parameters
+    ----------
+    p : RCParams
+        The law's parameters (``n_subsets``, ``expand_factor``, ``landing``,
+        ``lag_refractory``, ``noise_sigmas``, ``min_delta_frac``).
+    u_range : float
+        The actuator's range ``u_max - u_min``.
+    """
+
+    def __init__(self, p, u_range: float) -> None:
+        self.p = p
+        self.u_range = u_range
+        #: the narrowest universe (n subsets of the floor of delta)
+        self.min_width = p.n_subsets * p.min_delta_frac * u_range
+        self.side = 0
+        self.sigma_prev = math.nan
+        self.moved = 0.0  # the last event's step of u (0 where it held)
+        self.since = 0  # events since the last crossing
+        self.lag_open = False  # the lag of the last crossing not yet measured
+        self.crossed = False  # this event's sigma changed side
+        self.answered = False  # this event's sigma turned back after the last crossing
+        self.expansions = 0
+        self.peak = self.peak_last = self.peak_before = self.peak_same = 0.0
+
+    def step(self, sigma: float, side: int, ebar: float, sem: float, delta: float,
+             moving: bool, lag_events: float) -> float | None:
+        """This event's search, sigma on ``side`` (+-1) with the mean error ``ebar`` (standard
+        error ``sem``), the universe's present ``delta`` and the refractory ``lag_events``.
+
+        Returns
+        -------
+        float or None
+            The next delta, within the floor and the range / n, where sigma kept its side;
+            ``None`` on the first side seen and where sigma changed side (``crossed``: the
+            excursion ended, the law narrows to the bracket, eq. 44).  ``answered`` is set
+            where sigma turned back toward 0 for the first time after a crossing: the events
+            ``since`` it are the plant's lag, for the law to measure.
+        """
+        p = self.p
+        self.since += 1
+        self.peak = max(self.peak, abs(ebar))
+        last_side, self.side = self.side, side
+        sigma_prev, self.sigma_prev = self.sigma_prev, sigma
+        self.crossed = self.answered = False
+        if not last_side:
+            return None
+        if side != last_side:
+            # the excursion just ended, and the last one on the same side (two crossings ago)
+            self.peak_same, self.peak_before = self.peak_before, self.peak_last
+            self.peak_last, self.peak = self.peak, 0.0
+            self.since = 0
+            self.lag_open = self.crossed = True
+            return None
+        progress = abs(sigma_prev) - abs(sigma)
+        if progress > 0 and self.lag_open:
+            self.lag_open = False
+            self.answered = True
+        outgrown = abs(ebar) > NEW_EXCURSION_RATIO * max(self.peak_last, p.noise_sigmas * sem)
+        if progress <= 0 and p.lag_refractory and not moving \
+                and self.since <= lag_events and not outgrown:
+            # the plant has not answered the crossing yet: wait (unless the error has
+            # outgrown the last excursion: a new disturbance, not the old one's lag)
+            d = delta
+        elif progress > 0 and self.moved > 0:
+            # secant on sigma(u): a fraction of the step that would land sigma on 0
+            d = p.landing * abs(sigma) * self.moved / progress
+            d = min(max(d, delta / p.expand_factor), delta * p.expand_factor)
+        else:
+            d = delta * p.expand_factor  # no progress: widen the search
+            self.expansions += 1
+        n = p.n_subsets
+        return min(max(d, self.min_width / n), self.u_range / n)
