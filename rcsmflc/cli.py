@@ -120,6 +120,9 @@ def _parser() -> argparse.ArgumentParser:
                     help="local worker processes (default: the machine's cores)")
     sw.add_argument("--address", metavar="tcp://HOST:PORT",
                     help="run on this Dask scheduler instead (needs the [dask] extra)")
+    sw.add_argument("--worker-timeout", type=float, metavar="S",
+                    help="with --address: fail (exit 1, lines kept) after S seconds with no "
+                         "Dask worker while runs remain (default 60)")
     sw.add_argument("--out", metavar="FILE.jsonl", help="output (default: sweeps/<spec>.jsonl)")
     sw.add_argument("--resume", action="store_true", help="skip the tasks already in --out")
     sw.add_argument("--rrd", metavar="worst:K",

@@ -40,8 +40,12 @@ import json
 import math
 import multiprocessing
 import os
+import queue
 import signal
+import socket
+import struct
 import sys
+import threading
 import time
 import tomllib
 from dataclasses import dataclass, field
@@ -70,6 +74,12 @@ MAX_BATCH = 8
 #: batches per worker at least (so the last ones balance the load)
 BATCHES_PER_WORKER = 6
 DEFAULT_OUT_DIR = Path("sweeps")
+#: seconds to reach a Dask scheduler and read its handshake (``--address``)
+CONNECT_TIMEOUT_S = 10.0
+#: ``--worker-timeout``: seconds a Dask cluster may have no worker while tasks remain
+DEFAULT_WORKER_TIMEOUT_S = 60.0
+#: seconds between two looks at the cluster while its tasks run
+POLL_S = 0.5
 
 
 # -- the spec ---------------------------------------------------------------------------------
@@ -381,9 +391,39 @@ def run_batch(tasks: list[Task]) -> list[str]:
     return [run_task(t) for t in tasks]
 
 
-def _worker_init() -> None:
+def _worker_init(parent: int | None = None) -> None:
     # Ctrl-C reaches the whole process group: the parent alone decides what stops
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if parent is not None:
+        _die_with_parent(parent)
+
+
+#: prctl(2)'s option: the signal a process gets when its parent dies
+PR_SET_PDEATHSIG = 1
+
+
+def _die_with_parent(parent: int) -> None:
+    """A worker ends when the sweep's process does, however it ends (SIGKILL included), so
+    none is left blocked on the pool's pipe: PR_SET_PDEATHSIG on Linux, else a thread that
+    watches the parent's pid."""
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+
+            libc = ctypes.CDLL(None, use_errno=True)
+            if libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0) == 0:
+                if os.getppid() != parent:  # it died before the call: no signal will come
+                    os._exit(1)
+                return
+        except (OSError, AttributeError):
+            pass
+    threading.Thread(target=_watch_parent, args=(parent,), daemon=True).start()
+
+
+def _watch_parent(parent: int) -> None:
+    while os.getppid() == parent:
+        time.sleep(1.0)
+    os._exit(1)
 
 
 # -- the output file ----------------------------------------------------------------------------
@@ -427,13 +467,101 @@ def _append(fd: int, line: str) -> None:
         data = data[os.write(fd, data):]
 
 
-def _rewrite_in_order(out: Path, spec: Spec, lines: dict[str, str]) -> None:
-    tmp = out.with_name(f".{out.name}.tmp")
+def _rewrite_in_order(out: Path, spec: Spec, lines: dict[str, str]) -> int:
+    """The file in task order, by an atomic replace that keeps its mode (done under the
+    lock).  A line in the file that is not one of this spec's tasks (written by something
+    that ignored the lock) is kept, after the spec's lines; returns how many were."""
+    real = Path(os.path.realpath(out))  # a symlinked --out stays a symlink
+    by_id = {t.id for t in spec.tasks}
+    foreign = []
+    try:
+        with open(real, "rb") as f:
+            for raw in f.read().decode("utf-8", "replace").splitlines():
+                if raw.strip() and _line_task(raw) not in by_id:
+                    foreign.append(raw)
+        mode = os.stat(real).st_mode & 0o7777
+    except FileNotFoundError:
+        mode = 0o644
+    tmp = real.with_name(f".{real.name}.tmp")
     with open(tmp, "w", encoding="utf-8") as f:
+        os.fchmod(f.fileno(), mode)
         for t in spec.tasks:
             if t.id in lines:
                 f.write(lines[t.id] + "\n")
-    os.replace(tmp, out)
+        for raw in foreign:
+            f.write(raw + "\n")
+    os.replace(tmp, real)
+    return len(foreign)
+
+
+def _line_task(raw: str) -> str | None:
+    try:
+        obj = json.loads(raw)
+        return obj.get("task") if isinstance(obj, dict) else None
+    except ValueError:
+        return None
+
+
+class OutLock:
+    """One writer per results file: an exclusive ``flock`` on ``.NAME.jsonl.lock`` beside the
+    file (the file itself is replaced at the end, so it cannot carry the lock).  The OS drops
+    the lock when its process dies, so a SIGKILLed sweep leaves no stale lock; the lock file
+    holds the holder's PID and is removed by it on release."""
+
+    def __init__(self, out: Path) -> None:
+        self.out = out
+        real = Path(os.path.realpath(out))  # two names of one file share its lock
+        self.path = real.with_name(f".{real.name}.lock")
+        self.fd: int | None = None
+
+    def acquire(self) -> None:
+        try:
+            import fcntl
+        except ImportError:  # not POSIX: no lock
+            return
+        while True:
+            try:
+                fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+            except OSError as exc:
+                raise ConfigError(f"--out: cannot write {self.out} (its lock file "
+                                  f"{self.path}: {exc.strerror})") from None
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except OSError:
+                pid = self._holder(fd)
+                os.close(fd)
+                raise ConfigError(f"--out: {self.out} is being written by another sweep (PID "
+                                  f"{pid}; one writer per file): wait for it to end, or choose "
+                                  f"another --out") from None
+            try:  # the file we locked may have been released and removed meanwhile
+                same = os.stat(self.path).st_ino == os.fstat(fd).st_ino
+            except FileNotFoundError:
+                same = False
+            if same:
+                break
+            os.close(fd)
+        os.ftruncate(fd, 0)
+        os.write(fd, f"{os.getpid()}\n".encode())
+        self.fd = fd
+
+    @staticmethod
+    def _holder(fd: int) -> str:
+        for _ in range(20):  # the holder writes its PID just after it locks
+            text = os.pread(fd, 32, 0).decode("ascii", "replace").strip()
+            if text:
+                return text
+            time.sleep(0.05)
+        return "unknown"
+
+    def release(self) -> None:
+        if self.fd is None:
+            return
+        try:
+            os.unlink(self.path)  # while still locked: a waiter re-checks the inode
+        except OSError:
+            pass
+        os.close(self.fd)
+        self.fd = None
 
 
 # -- progress -------------------------------------------------------------------------------------
@@ -496,17 +624,25 @@ def batches(tasks: list[Task], workers: int) -> list[list[Task]]:
     return [tasks[i:i + size] for i in range(0, len(tasks), size)]
 
 
+class SweepFailed(Exception):
+    """The sweep itself failed (not a run): its one-line reason."""
+
+
 class LocalPool:
-    """A process pool started by spawn (never fork: MuJoCo and Rerun may be imported)."""
+    """A process pool started by spawn (never fork: MuJoCo and Rerun may be imported); each
+    worker ends with this process, however it ends."""
 
     def __init__(self, workers: int) -> None:
         self.workers = workers
         self.ex = cf.ProcessPoolExecutor(max_workers=workers,
                                          mp_context=multiprocessing.get_context("spawn"),
-                                         initializer=_worker_init)
+                                         initializer=_worker_init, initargs=(os.getpid(),))
 
     def submit(self, batch):
         return self.ex.submit(run_batch, batch)
+
+    def check(self) -> None:
+        """Local workers are this process's: a dead one breaks the pool (BrokenProcessPool)."""
 
     def stop(self) -> None:
         """Stop at once: the running workers are terminated, the queued batches dropped."""
@@ -522,34 +658,140 @@ class LocalPool:
         self.ex.shutdown(wait=True)
 
 
-class DaskPool:
-    """The same batches on a running Dask cluster, through distributed's executor."""
+def _debug() -> bool:
+    return bool(os.environ.get("RCSMFLC_DEBUG"))
 
-    def __init__(self, address: str) -> None:
+
+def probe_scheduler(address: str, timeout: float | None = None) -> None:
+    """ConfigError unless a Dask scheduler answers at a ``tcp://`` ``address`` within
+    ``timeout`` (default CONNECT_TIMEOUT_S).  A scheduler sends its handshake first, one small
+    frame (a length, then a msgpack map with ``pickle-protocol``), so an HTTP server (silent)
+    or a service that answers anything else is refused here instead of hanging distributed's
+    handshake, which reads with no timeout and takes a garbage length as a size to allocate.
+    Other schemes (tls://, ws://, inproc://) are left to distributed's own connect."""
+    from distributed.comm.addressing import parse_address, parse_host_port
+
+    try:
+        scheme, loc = parse_address(address)
+        host, port = parse_host_port(loc, 8786)
+    except (ValueError, TypeError) as exc:
+        raise ConfigError(f"--address: {address!r} is not a Dask address (tcp://HOST:PORT): "
+                          f"{_one_line(exc)}") from None
+    if scheme != "tcp":
+        return
+    timeout = CONNECT_TIMEOUT_S if timeout is None else timeout
+    deadline = time.monotonic() + timeout
+    try:
+        sock = socket.create_connection((host, port), timeout=timeout)
+    except OSError as exc:
+        raise ConfigError(f"--address: cannot reach a Dask scheduler at {address!r}: "
+                          f"{exc.strerror or _one_line(exc) or type(exc).__name__}") from None
+    not_dask = f"--address: {address} is not a Dask scheduler"
+    with sock:
+        try:
+            head = _recv_exact(sock, 8, deadline)
+            (n,) = struct.unpack("Q", head)  # distributed.comm.tcp's frame length
+            if not 0 < n <= 1 << 16:
+                raise ConfigError(f"{not_dask} (it answered {head!r}, not a Dask handshake)")
+            body = _recv_exact(sock, n, deadline)
+        except TimeoutError:
+            raise ConfigError(f"{not_dask} (no Dask handshake within {timeout:g} s)") from None
+        except EOFError:
+            raise ConfigError(f"{not_dask} (it closed the connection without a Dask "
+                              f"handshake)") from None
+        except OSError as exc:
+            raise ConfigError(f"{not_dask} ({exc.strerror or type(exc).__name__})") from None
+    if b"pickle-protocol" not in body:
+        raise ConfigError(f"{not_dask} (its first message is not a Dask handshake)")
+
+
+def _quiet_dask_logs() -> None:
+    """Silence distributed's (and tornado's) loggers in this process: distributed gives some
+    of them levels of their own, so each is set (the others inherit from the two roots)."""
+    import logging
+
+    names = [n for n in logging.root.manager.loggerDict
+             if n.split(".")[0] in ("distributed", "tornado")]
+    for name in {"distributed", "tornado", *names}:
+        logging.getLogger(name).setLevel(logging.CRITICAL + 1)
+
+
+def _recv_exact(sock: socket.socket, n: int, deadline: float) -> bytes:
+    buf = b""
+    while len(buf) < n:
+        left = deadline - time.monotonic()
+        if left <= 0:
+            raise TimeoutError
+        sock.settimeout(left)
+        chunk = sock.recv(n - len(buf))
+        if not chunk:
+            raise EOFError
+        buf += chunk
+    return buf
+
+
+class DaskPool:
+    """The same batches on a running Dask cluster, through distributed's executor.  No
+    worker for ``worker_timeout`` s while tasks remain, or the scheduler gone, is a
+    :class:`SweepFailed`, not a wait."""
+
+    def __init__(self, address: str, worker_timeout: float = DEFAULT_WORKER_TIMEOUT_S) -> None:
         try:
             from distributed import Client
         except ImportError:
             raise ConfigError("--address: needs Dask's distributed, which is not installed: "
                               "pip install 'rcsmflc[dask]' (and the same on the workers)") from None
+        probe_scheduler(address)
+        if not _debug():  # a lost cluster is our one line, not distributed's tracebacks
+            _quiet_dask_logs()
         try:
-            self.client = Client(address, timeout="10s")
+            self.client = Client(address, timeout=f"{CONNECT_TIMEOUT_S}s")
         except (OSError, TimeoutError, ValueError, TypeError) as exc:
             raise ConfigError(f"--address: cannot reach a Dask scheduler at {address!r}: "
                               f"{_one_line(exc) or type(exc).__name__}") from None
+        self.address = address
+        self.worker_timeout = worker_timeout
         self.workers = max(1, sum(self.client.nthreads().values()))
         self.ex = self.client.get_executor(pure=False)
         self.futures: list = []
+        self.no_worker_since: float | None = None
+        self.last_check = -math.inf
 
     def submit(self, batch):
         f = self.ex.submit(run_batch, batch)
         self.futures.append(f)
         return f
 
+    def lost(self) -> bool:
+        return self.client.status != "running"
+
+    def check(self) -> None:
+        """SweepFailed if the scheduler is gone, or no worker was there for worker_timeout."""
+        if self.lost():
+            raise SweepFailed(f"the Dask cluster was lost (no scheduler at {self.address})")
+        now = time.monotonic()
+        if now - self.last_check < 1.0:
+            return
+        self.last_check = now
+        try:
+            n = self.client.scheduler_info(n_workers=0).get("n_workers", 1)
+        except OSError:
+            n = 1  # the scheduler's state is the next look's business
+        if self.lost():
+            raise SweepFailed(f"the Dask cluster was lost (no scheduler at {self.address})")
+        if n:
+            self.no_worker_since = None
+        elif self.no_worker_since is None:
+            self.no_worker_since = now
+        elif now - self.no_worker_since >= self.worker_timeout:
+            raise SweepFailed(f"no Dask worker for {self.worker_timeout:g} s")
+
     def stop(self) -> None:
         """Cancel our tasks (a task already running on a worker thread finishes there and
         is discarded); the cluster's workers are the cluster's, and stay up."""
-        for f in self.futures:
-            f.cancel()
+        if not self.lost():
+            for f in self.futures:
+                f.cancel()
         self.client.close()
 
     def close(self) -> None:
@@ -557,11 +799,29 @@ class DaskPool:
 
 
 def execute(pool, tasks: list[Task], on_line) -> None:
-    """Run ``tasks`` on ``pool``; ``on_line(task, line)`` for each as its batch finishes."""
-    pending = {pool.submit(b): b for b in batches(tasks, pool.workers)}
-    for fut in cf.as_completed(pending):
-        for task, line in zip(pending[fut], fut.result()):
+    """Run ``tasks`` on ``pool``; ``on_line(task, line)`` for each as its batch finishes;
+    ``pool.check()`` between (SweepFailed when the pool cannot finish)."""
+    finished: queue.SimpleQueue = queue.SimpleQueue()
+    pending = {}
+    for b in batches(tasks, pool.workers):
+        fut = pool.submit(b)
+        pending[fut] = b
+        fut.add_done_callback(finished.put)
+    while pending:
+        try:
+            fut = finished.get(timeout=POLL_S)
+        except queue.Empty:
+            pool.check()
+            continue
+        try:
+            result = fut.result()
+        except cf.CancelledError:
+            pool.check()  # cancelled under us: the cluster was lost
+            raise
+        for task, line in zip(pending.pop(fut), result):
             on_line(task, line)
+        if pending:
+            pool.check()
 
 
 # -- the summary ----------------------------------------------------------------------------------
@@ -694,19 +954,41 @@ def main(args, check_recording=None, record_worst=None) -> int:
         raise ConfigError("--workers: not with --address (the cluster's workers run the tasks)")
     if args.workers is not None and not 1 <= args.workers <= 1024:
         raise ConfigError(f"--workers: must be in 1..1024, got {args.workers}")
+    worker_timeout = getattr(args, "worker_timeout", None)
+    if worker_timeout is not None:
+        if args.address is None:
+            raise ConfigError("--worker-timeout: only with --address (local workers are the "
+                              "sweep's own)")
+        if not (math.isfinite(worker_timeout) and 0 < worker_timeout <= 86400):
+            raise ConfigError(f"--worker-timeout: must be in (0, 86400] seconds, got "
+                              f"{show(worker_timeout)}")
     spec = load_spec(args.spec)
     out = Path(args.out) if args.out else DEFAULT_OUT_DIR / f"{spec.name}.jsonl"
     if out.suffix != ".jsonl" or out.is_dir():
         raise ConfigError(f"--out: {str(out)!r} must be a file name ending in .jsonl")
-    if out.exists() and out.stat().st_size > 0 and not args.resume:
-        raise ConfigError(f"--out: {out} exists; --resume continues it (skips the runs done), "
-                          f"or remove it / choose another --out")
     if k_worst:
         check_recording(Path("recordings") / spec.name / "worst.rrd")
-    done = read_done(out, spec) if args.resume else {}
-    todo = [t for t in spec.tasks if t.id not in done]
     try:
         out.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ConfigError(f"--out: cannot write {out}: {exc.strerror}") from None
+    lock = OutLock(out)
+    lock.acquire()  # before the file is looked at: one writer per file from here on
+    try:
+        return _main_locked(args, spec, out, k_worst, record_worst,
+                            worker_timeout or DEFAULT_WORKER_TIMEOUT_S)
+    finally:
+        lock.release()
+
+
+def _main_locked(args, spec: Spec, out: Path, k_worst, record_worst, worker_timeout) -> int:
+    if out.exists() and not args.resume:  # an empty file too: another sweep's, just begun
+        raise ConfigError(f"--out: {out} exists; --resume continues it (skips the runs done), "
+                          f"or remove it / choose another --out")
+    done = read_done(out, spec) if args.resume else {}
+    todo = [t for t in spec.tasks if t.id not in done]
+    created = not out.exists()
+    try:
         fd = os.open(out, os.O_WRONLY | os.O_CREAT | os.O_APPEND, 0o644)
     except OSError as exc:
         raise ConfigError(f"--out: cannot write {out}: {exc.strerror}") from None
@@ -715,10 +997,23 @@ def main(args, check_recording=None, record_worst=None) -> int:
     t0 = time.monotonic()
     pool = None
     progress = None
+
+    def failed(reason: str) -> int:
+        if progress is not None:
+            progress.close()
+        print(f"rcsmflc: sweep failed: {reason}: {len(lines)} of {len(spec.tasks)} runs done, "
+              f"resume with --resume ({out} holds their lines)", file=sys.stderr)
+        return 1
+
     try:
         if todo:
-            pool = (DaskPool(args.address) if args.address is not None
-                    else LocalPool(min(args.workers or default_workers(), len(todo))))
+            try:
+                pool = (DaskPool(args.address, worker_timeout) if args.address is not None
+                        else LocalPool(min(args.workers or default_workers(), len(todo))))
+            except ConfigError:
+                if created and out.stat().st_size == 0:  # nothing written: leave no file
+                    out.unlink()
+                raise
             if not quiet:
                 progress = SweepProgress(spec.name, len(spec.tasks), len(done))
 
@@ -736,33 +1031,40 @@ def main(args, check_recording=None, record_worst=None) -> int:
             pool.stop()
         if progress is not None:
             progress.close()
-        os.close(fd)
         print(f"rcsmflc: sweep {stop_name()} after {len(lines)} of {len(spec.tasks)} "
               f"runs; {out} holds their lines (--resume continues)", file=sys.stderr)
         return stop_status()
-    except cf.process.BrokenProcessPool as exc:
-        pool.stop()
-        os.close(fd)
-        print(f"rcsmflc: sweep failed: a worker process died ({exc}); {out} holds the "
-              f"{len(lines)} lines so far (--resume continues)", file=sys.stderr)
-        return 1
     except ConfigError:
-        os.close(fd)
         raise
-    except Exception as exc:  # a lost cluster, a scheduler error: the lines so far are kept
+    except Exception as exc:  # a dead worker, a lost cluster: the lines so far are kept
+        if _debug():
+            import traceback
+
+            traceback.print_exc()
         if pool is not None:
+            lost = isinstance(pool, DaskPool) and pool.lost()
             try:
                 pool.stop()
             except Exception:
                 pass
+        else:
+            lost = False
+        if isinstance(exc, SweepFailed):
+            return failed(str(exc))
+        if isinstance(exc, cf.process.BrokenProcessPool):
+            return failed(f"a worker process died ({exc})")
+        if lost:
+            return failed(f"the Dask cluster was lost (no scheduler at {args.address})")
+        return failed(f"{type(exc).__name__}: {_one_line(exc)}")
+    finally:
         os.close(fd)
-        print(f"rcsmflc: sweep failed: {type(exc).__name__}: {_one_line(exc)}; {out} holds the "
-              f"{len(lines)} lines so far (--resume continues)", file=sys.stderr)
-        return 1
     if progress is not None:
         progress.close()
-    os.close(fd)
-    _rewrite_in_order(out, spec, lines)
+    kept = _rewrite_in_order(out, spec, lines)
+    if kept:
+        print(f"rcsmflc: warning: {out} held {kept} lines that are not this spec's runs "
+              f"(written by something that ignored the lock); kept after its lines",
+              file=sys.stderr)
     parsed = [json.loads(lines[t.id]) for t in spec.tasks]
     order = list(dict.fromkeys(t.controller for t in spec.tasks))
     per = summarize(parsed, order)
@@ -780,4 +1082,3 @@ def main(args, check_recording=None, record_worst=None) -> int:
             print(f"sweep {spec.name}: {len(parsed)} runs ({data['failed']} failed{extra}) in "
                   f"{data['wall_time_s']:.1f} s; lines: {out}")
     return 0
-
