@@ -13,6 +13,8 @@ from __future__ import annotations
 
 import math
 
+from .rc_params import RCParams
+
 #: an error beyond this many times the last excursion's peak (or the noise threshold, if
 #: larger) is a new disturbance: the law stops waiting out the lag of the last crossing and
 #: widens its search
@@ -36,7 +38,7 @@ class BracketSearch:
         The actuator's range ``u_max - u_min``.
     """
 
-    def __init__(self, p, u_range: float) -> None:
+    def __init__(self, p: RCParams, u_range: float) -> None:
         self.p = p
         self.u_range = u_range
         #: the narrowest universe (n subsets of the floor of delta)

@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 from collections import deque
 
-from .rc_params import MAX_EVENT_PERIOD_S
+from .rc_params import MAX_EVENT_PERIOD_S, RCParams
 from .rc_sigma import ROUNDING_REL
 
 #: the measured lag forgets a long measurement by this factor per later crossing
@@ -122,7 +122,7 @@ class PlantTiming:
         The actuator's range ``u_max - u_min`` (the fit's scale of "u moved").
     """
 
-    def __init__(self, p, dt_s: float, u_range: float) -> None:
+    def __init__(self, p: RCParams, dt_s: float, u_range: float) -> None:
         self.p = p
         self.dt_s = dt_s
         self.u_range = u_range
