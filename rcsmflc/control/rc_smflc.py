@@ -177,7 +177,25 @@ class RCSMFLC(RCCore):
         # graded IAE 1.50x the PI's against 1.29x, noisy settling 5.7 s against 2.9,
         # welding-step IAE 19.7 against 17.2)
         self._limit(self.u + self._du)
-        target = self._decide(ebar, sem, moving, saturation, abs(y_d))
+        if self._cold and moving:
+            self._ramp_from_rest()
+        # 1. the error the present u settles to, where measurable (SigmaPredictor)
+        sigma, side = self._predictor.predict(ebar, sem, self._timing.k, abs(y_d))
+        self.sigma = sigma
+        if side and self._answer_watch:
+            if self._answer.keep_waiting():
+                # the plant has not answered the first move yet: the error says nothing of
+                # the law's action, so no second move (``answer_stretch``) winds up the
+                # dead time
+                side = 0
+            else:
+                self._answer_watch = None  # no answer at all: searched as before, nothing timed
+        if side:
+            target = self._move(sigma, side, ebar, sem, moving, saturation)  # steps 2-5
+        else:  # no measurable prediction (or no answer yet): no information, no move
+            self.events += 1
+            self._search.moved = 0.0
+            target = self.u
         target = self._follow_set_point(target, ebar, ybar, ubar, moving, y_d)
         answer = self._answer
         if answer.due or answer.unmoved:
@@ -190,29 +208,12 @@ class RCSMFLC(RCCore):
         self._u_first = out
         return out
 
-    def _decide(self, ebar: float, sem: float, moving: bool, saturation: int,
-                y_d_abs: float) -> float:
-        """Steps 1-5: the prediction (:class:`SigmaPredictor`), the direction, the search's
+    def _move(self, sigma: float, side: int, ebar: float, sem: float, moving: bool,
+              saturation: int) -> float:
+        """Steps 2-5 where sigma (1.) is measurable on ``side``: the direction, the search's
         step (:class:`BracketSearch`) and the inference; the new target of u (u itself where
-        the event does not move)."""
-        if self._cold and moving:
-            self._ramp_from_rest()
+        the actuator saturates that way)."""
         timing = self._timing
-        sigma, side = self._predictor.predict(ebar, sem, timing.k, y_d_abs)
-        self.sigma = sigma
-        if not side:  # no measurable prediction: no information, no move
-            self.events += 1
-            self._search.moved = 0.0
-            return self.u
-        if self._answer_watch:
-            if self._answer.keep_waiting():
-                # the plant has not answered the first move yet: the error says nothing of
-                # the law's action, so no second move (``answer_stretch``) winds up the
-                # dead time
-                self.events += 1
-                self._search.moved = 0.0
-                return self.u
-            self._answer_watch = None  # no answer at all: searched as before, nothing timed
         self.mode = -side  # eq. (46): b_hat = 1 > 0, so u rises when y is predicted below y_d
         search = self._search
         d = search.step(sigma, side, ebar, sem, self.delta, moving, timing.lag_events)
