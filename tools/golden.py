@@ -48,7 +48,11 @@ def _cli(*args: str) -> subprocess.CompletedProcess:
 
 
 def strip(value):
-    """``value`` without the fields in :data:`DROPPED`, at any depth."""
+    """``value`` without the fields in :data:`DROPPED`, at any depth, and with the
+    checkout's own folder written ``<checkout>`` (a sweep's lines name its robots' absolute
+    paths): the copy holds for a clone anywhere."""
+    if isinstance(value, str):
+        return value.replace(str(ROOT), "<checkout>")
     if isinstance(value, dict):
         return {k: strip(v) for k, v in value.items() if k not in DROPPED}
     if isinstance(value, list):
