@@ -62,10 +62,12 @@ an empty function).  The ratios are library time / ours in the same run:
 ``skfuzzy_ratio`` and ``simpful_ratio`` divide by ``rcsmflc_update_us`` (the whole robust
 controller update, the conservative denominator); ``ratios`` also gives them against the
 faithful update and against ``infer_shift`` alone (the like-for-like inference).
-``targets`` checks the issue's goals: an update of at most 5 us ("a few"), >= 1000x
-cheaper than scikit-fuzzy and >= 20x cheaper than simpful.
+``targets`` checks issue 26's goals: the robust law's update at its defaults at most 2 us
+per sample, the update that infers at every call >= 1000x cheaper than scikit-fuzzy and
+>= 25x cheaper than simpful, the outputs the same to 1e-6.  ``--check`` exits 1 when one is
+missed, so the change that costs speed says so.
 
-Run from the repository root: ``python tools/bench_controllers.py [--json]``.
+Run from the repository root: ``python tools/bench_controllers.py [--json] [--check]``.
 """
 
 from __future__ import annotations
@@ -375,9 +377,10 @@ def run() -> dict:
         "call_overhead_us": us["call_overhead"],
     }
     res["targets"] = {
-        "rcsmflc_update_le_5us": ours_us <= 5.0,
+        # issue 26's goals
+        "rcsmflc_update_le_2us": us["ctrl:rcsmflc"] <= 2.0,
         "skfuzzy_ratio_ge_1000": res["skfuzzy_ratio"] >= 1000.0,
-        "simpful_ratio_ge_20": res["simpful_ratio"] >= 20.0,
+        "simpful_ratio_ge_25": res["simpful_ratio"] >= 25.0,
         "outputs_match_1e-6": max(res["max_abs_diff_skfuzzy"],
                                   res["max_abs_diff_simpful"]) <= 1e-6,
     }
@@ -432,6 +435,8 @@ def print_table(r: dict) -> None:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--json", action="store_true", help="print one JSON object")
+    ap.add_argument("--check", action="store_true",
+                    help="exit 1 when a target is missed (a guard for the next change)")
     args = ap.parse_args(argv)
     r = run()
     if args.json:
@@ -439,6 +444,10 @@ def main(argv: list[str] | None = None) -> int:
         sys.stdout.write("\n")
     else:
         print_table(r)
+    missed = [k for k, v in r["targets"].items() if not v]
+    if args.check and missed:
+        print(f"bench_controllers: missed {', '.join(missed)}", file=sys.stderr)
+        return 1
     return 0
 
 

@@ -16,8 +16,8 @@ Measures, in one process, ``repeats`` rounds after one uncounted run (medians re
     chunks from the scenario's progress callback (once per simulated second), so the two
     halves interleave (see :class:`BareStepper`);
 ``ratio``
-    the median over the rounds of each round's quotient; the target is >= 0.8 (controller
-    and bookkeeping <= 25 % of the physics).
+    the median over the rounds of each round's quotient; the goal is >= 0.85 (controller
+    and bookkeeping <= 15 % of the physics, SPEC §5 and issue 26): ``--check`` exits 1 below it.
 
 ``bare_share_interleaved`` is the smallest share of a round's bare steps that ran inside the
 scenario's loop (the rest run right after it).
@@ -36,6 +36,11 @@ import mujoco
 from rcsmflc.runs import scenario as scenarios
 from rcsmflc.runs.rover_run import build_plant
 from rcsmflc.runs.runner import run
+
+
+#: steps/s of the scenario against bare ``mj_step`` (SPEC §5: controller and bookkeeping at
+#: most 15 % of the physics)
+RATIO_GOAL = 0.85
 
 
 class BareStepper:
@@ -105,6 +110,8 @@ def main(argv=None) -> int:
     ap.add_argument("--scenario", default="rover-uphill")
     ap.add_argument("--repeats", type=int, default=7)
     ap.add_argument("--json", action="store_true")
+    ap.add_argument("--check", action="store_true",
+                    help=f"exit 1 when the ratio is below {RATIO_GOAL} (a guard for the next change)")
     args = ap.parse_args(argv)
     scn = scenarios.load(args.scenario)
     # a first run, not counted, gives the mean torque and the step count the rounds use
@@ -139,6 +146,9 @@ def main(argv=None) -> int:
     else:
         for k, v in out.items():
             print(f"{k:22s} {v:.4g}" if isinstance(v, float) else f"{k:22s} {v}")
+    if args.check and out["ratio"] < RATIO_GOAL:
+        print(f"bench_rover: ratio {out['ratio']:.3f} below the goal {RATIO_GOAL}", file=sys.stderr)
+        return 1
     return 0
 
 
