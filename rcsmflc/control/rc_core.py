@@ -80,7 +80,15 @@ class RCCore(Controller):
         self.crossings += 1
 
     def _shift(self, mode: int) -> float:
-        """One inference of the increase/decrease rule base (eq. 45); counts the event."""
+        """One inference of the increase/decrease rule base (eq. 45); counts the event.
+
+        The operating points are the n segments' centres, or (``operating_points =
+        "nodes"``) the n + 1 ends of the segments: n + 1 subsets one ``delta`` apart from
+        ``universe_lo`` to ``universe_hi``, whose segments reach half a step beyond."""
         self.events += 1
-        return infer_shift(self.u, self.universe_lo, self.universe_hi, self.p.n_subsets,
-                           mode, self.p.shape, self.p.sigma_factor)
+        p = self.p
+        lo, hi, n = self.universe_lo, self.universe_hi, p.n_subsets
+        if p.operating_points == "nodes":
+            half = 0.5 * (hi - lo) / n
+            lo, hi, n = lo - half, hi + half, n + 1
+        return infer_shift(self.u, lo, hi, n, mode, p.shape, p.sigma_factor)

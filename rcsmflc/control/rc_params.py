@@ -1,7 +1,8 @@
 """The parameters of both RC-SMFLC laws, and what each remedy of the robust one is for.
 
 The faithful law (:mod:`rcsmflc.control.rc_faithful`) reads ``n_subsets``, ``shape``,
-``sigma_factor``, ``u0``, ``initial_mode`` and ``universe_lo/hi`` only.  SPEC §1.2 lists how
+``sigma_factor``, ``u0``, ``initial_mode``, ``universe_lo/hi``, ``iteration_period_s`` and
+``operating_points`` only (the last two: the paper's open readings).  SPEC §1.2 lists how
 that law fails on real dynamics; the robust law (:mod:`rcsmflc.control.rc_smflc`) keeps the
 rule base, eq. (45), the narrowing of eq. (44) and eq. (46)'s ``b_hat = 1 > 0``, and judges
 them on the *predicted* error instead of the present one.  Each remedy is a named parameter
@@ -148,6 +149,20 @@ class RCParams:
         The robust law's remedies (see the module docstring).
     initial_width_frac : float
         The robust law's first universe, as a fraction of the actuator range.
+    iteration_period_s : float or None
+        The faithful law only: how long one iteration of Section 4 lasts, s.  The paper does
+        not say.  ``None`` (default): one sample, the reading in which every sample is an
+        iteration; a longer period holds u between iterations, as Section 5.2 reads
+        ("between two successive iterations ... the same control signal u_k") and Section
+        6.1 counts them ("the number of iterations k indicates the number of different
+        control events").  Rounded to whole samples, at least one.
+    operating_points : {"centres", "nodes"}
+        Where the operating points (the subsets' peaks) sit on the universe, which the
+        paper divides "in n equal segments" (Section 4.3) without saying where on them:
+        ``"centres"`` (default), the n segments' centres, so the universe's ends lie half a
+        step beyond its outer operating points and u never reaches them; ``"nodes"``, the
+        n + 1 ends of the segments, so u reaches both ends (the bracket of eq. 44 holds u*
+        and the search can land on it).  Both laws read it.
     """
 
     n_subsets: int = 7
@@ -178,6 +193,8 @@ class RCParams:
     ramp_first_frac: float = 0.25
     initial_width_frac: float = 0.1
     min_delta_frac: float = 1e-6
+    iteration_period_s: float | None = None
+    operating_points: Literal["centres", "nodes"] = "centres"
 
     def validate(self) -> None:
         require(2 <= self.n_subsets <= MAX_SUBSETS, "n_subsets",
@@ -213,3 +230,7 @@ class RCParams:
                 f"must be in (0, 1] (1 = off), got {show(self.ramp_first_frac)}")
         require(0 < self.initial_width_frac <= 1, "initial_width_frac", "must be in (0, 1]")
         require(0 < self.min_delta_frac < 1, "min_delta_frac", "must be in (0, 1)")
+        if self.iteration_period_s is not None:
+            require(0 < self.iteration_period_s <= MAX_EVENT_PERIOD_S, "iteration_period_s",
+                    f"must be in (0, {MAX_EVENT_PERIOD_S:g}] s (or left out: one sample), got "
+                    f"{show(self.iteration_period_s)}")

@@ -1,7 +1,8 @@
 """The robust RC-SMFLC (``rcsmflc``, the default): the paper's core on the predicted error.
 
 The paper's law, rules R1-R4, eq. (45)'s inference and eq. (44)'s narrowing, is
-:mod:`rcsmflc.control.rc_core`; applied at every sample exactly as stated it is
+:mod:`rcsmflc.control.rc_core`; that alone, with the paper's two open readings as
+parameters (how long an iteration lasts, where the operating points sit), is
 :class:`FaithfulRCSMFLC` (:mod:`rcsmflc.control.rc_faithful`).  SPEC §1.2 lists how that
 fails on real dynamics; this law keeps the core and eq. (46)'s ``b_hat = 1 > 0`` and acts
 once per event on the *predicted* error, through four parts, each answering one question:
