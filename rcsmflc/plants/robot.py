@@ -23,7 +23,10 @@ shapes often overlap, and ROS simulators ignore self-collision by default too.  
 the ground through a sphere of its radius at its collision shape's centre (one contact point,
 as ``models/rover.xml`` does; a cylinder's line contact rocks the chassis); so does a caster's
 wheel (:attr:`UrdfRobot.casters`), on its passive hinge, which rolls and swivels freely.  Joint damping and
-friction come from ``<dynamics>``; joints other than the wheels are passive.  Visual geometry
+friction come from ``<dynamics>``; joints other than the wheels are passive.  A link's
+``<gazebo reference>`` mu1/mu2 set its ground contacts' friction (its geoms outrank the
+ground's: MuJoCo's ``priority``); what MuJoCo cannot express (mu1 != mu2 oriented by the
+wheel, kp/kd) gets the nearest, in one warning (``rover.gazebo_friction = false``: ignored).  Visual geometry
 stays out of the physics: :meth:`UrdfRobot.visuals` gives it, from yourdfpy's trimesh scene,
 for the recording (only then are visual meshes read; one that cannot be found or read is left
 out with a warning, while a collision mesh that cannot be is bad input).
@@ -33,7 +36,11 @@ Files and packages
 A ``.xacro`` file is expanded first with the ``xacro`` package from PyPI (the optional extra
 ``rcsmflc[xacro]``), its ``$(find NAME)`` resolved as a mesh's ``package://NAME/``: by the
 package's name, in the folders holding the URDF, then ``rover.package_paths``, then
-``ROS_PACKAGE_PATH`` (:class:`Packages`).  A URDF still holding ``${...}`` gets the same hint.
+``ROS_PACKAGE_PATH`` (:class:`Packages`), its ``$(arg NAME)`` from ``rover.xacro_args``.  A
+``.urdf`` still holding xacro is expanded the same way (one warning line says so); without the
+extra it gets the same hint.  A collision mesh not found is bad input, or with
+``rover.missing_meshes = "primitive"`` replaced by a cylinder (a wheel's) or its link's
+inertia-equivalent box (:meth:`UrdfRobot._primitive`), listed in one warning.
 
 Wheel detection
 ---------------
@@ -50,7 +57,8 @@ When the guess is wrong, the scenario says (``rover.wheels``: the wheel joints' 
 
 Doubtful input is warned of in one line each (:func:`rcsmflc.config.warn`) and the run goes
 on: a wheel whose inertia about its axle exceeds m r^2, a radius override more than
-``RADIUS_WARN_FRACTION`` off the collision shape's, Gazebo friction tags (ignored).
+``RADIUS_WARN_FRACTION`` off the collision shape's, Gazebo friction MuJoCo cannot express (or
+the tags, ignored, with ``rover.gazebo_friction = false``), meshes replaced by primitives.
 
 Bad input raises :class:`RobotError` (a ValueError; exit status 2 on the command line) naming
 the file and the element, before anything is built: among others every number of a link or a
@@ -85,6 +93,17 @@ XACRO_HINT = ("expand it with the xacro extra (pip install 'rcsmflc[xacro]'), or
 RADIUS_WARN_FRACTION = 0.05
 #: Gazebo's friction tags (``<gazebo reference=...><mu1>``, SDF's ``<surface><friction>``)
 _GAZEBO_FRICTION = ("mu1", "mu2", "mu")
+#: Gazebo's friction when a link gives only one of mu1, mu2 (SDF's default ``<ode><mu>``)
+GAZEBO_DEFAULT_MU = 1.0
+#: a geom carrying Gazebo friction outranks the ground (priority 0): MuJoCo then uses that
+#: geom's friction for the contact as given, instead of the larger of the two geoms'
+_GAZEBO_PRIORITY = 1
+#: MuJoCo's torsional and rolling friction (its defaults, the ground's), kept on such a geom
+_SPIN_ROLL = [0.005, 0.0001]
+#: what ``rover.missing_meshes`` may be: refuse a collision mesh not found, or replace it
+MISSING_MESHES = ("strict", "primitive")
+#: a replaced wheel's width when its inertia gives none, m
+DEFAULT_WHEEL_WIDTH_M = 0.05
 _XACRO_NS = "{http://www.ros.org/wiki/xacro}"
 #: a wheel's axis may lean this far from the chassis y axis (camber, toe), degrees
 LATERAL_TOLERANCE_DEG = 10.0
@@ -322,7 +341,8 @@ class MjcfRobot:
 
 def load_robot(path: str | Path, wheel_radius_m: float = 0.0,
                wheels: tuple[str, ...] | list[str] = (), *, wheel_effort_nm: float = 0.0,
-               package_paths=()) -> MjcfRobot | UrdfRobot:
+               package_paths=(), gazebo_friction: bool = True, xacro_args=None,
+               missing_meshes: str = "strict") -> MjcfRobot | UrdfRobot:
     """The robot of file ``path``: a URDF (``.urdf`` or ``.xacro``, parsed and checked now)
     or an MJCF.
 
@@ -339,6 +359,13 @@ def load_robot(path: str | Path, wheel_radius_m: float = 0.0,
     package_paths : list of path
         URDF only: folders holding ROS packages, searched for ``package://NAME`` before
         ``ROS_PACKAGE_PATH`` (see :class:`Packages`).
+    gazebo_friction : bool
+        URDF only: each link's ``<gazebo reference>`` mu1/mu2 set its contacts' friction
+        (False: ignored, every contact uses the ground's 1.0, with a warning).
+    xacro_args : dict of str to str
+        URDF only: xacro's arguments, passed as ``name:=value``.
+    missing_meshes : {"strict", "primitive"}
+        URDF only: a collision mesh not found is bad input, or replaced by a primitive.
 
     Raises
     ------
@@ -347,10 +374,13 @@ def load_robot(path: str | Path, wheel_radius_m: float = 0.0,
     """
     if Path(path).suffix.lower() in (URDF_SUFFIX, XACRO_SUFFIX):
         return UrdfRobot(path, wheel_radius_m, wheels, wheel_effort_nm=wheel_effort_nm,
-                         package_paths=package_paths)
-    if wheel_radius_m or wheels or wheel_effort_nm or package_paths:
+                         package_paths=package_paths, gazebo_friction=gazebo_friction,
+                         xacro_args=xacro_args, missing_meshes=missing_meshes)
+    if (wheel_radius_m or wheels or wheel_effort_nm or package_paths or xacro_args
+            or missing_meshes != "strict"):
         raise RobotError(f"robot {path}: rover.wheel_radius_m, rover.wheels, "
-                         f"rover.wheel_effort_nm and rover.package_paths apply to a URDF robot "
+                         f"rover.wheel_effort_nm, rover.package_paths, rover.xacro_args and "
+                         f"rover.missing_meshes apply to a URDF robot "
                          f"only (the MJCF names its wheels by its motors)")
     return MjcfRobot(path)
 
@@ -373,13 +403,35 @@ def check_target_speed(robot: MjcfRobot | UrdfRobot, target_mps: float) -> None:
                          f"(robot {robot.path})")
 
 
-def expand_xacro(path: Path, packages: Packages) -> str:
-    """The URDF text of xacro file ``path``, its ``$(find NAME)`` resolved by ``packages``.
+def xacro_installed() -> bool:
+    """True if the ``xacro`` package (the ``rcsmflc[xacro]`` extra) can be imported."""
+    try:
+        import xacro  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def holds_xacro(text: str) -> bool:
+    """True if URDF ``text`` holds xacro: a ``xacro:`` element, or ``${...}`` / ``$(...)`` in
+    an attribute (False for text that is not XML: the URDF checks say so)."""
+    try:
+        root = ET.fromstring(text)
+    except ET.ParseError:
+        return False
+    return any(str(el.tag).startswith(_XACRO_NS)
+               or any("${" in v or "$(" in v for v in el.attrib.values()) for el in root.iter())
+
+
+def expand_xacro(path: Path, packages: Packages, args=None) -> str:
+    """The URDF text of xacro file ``path``, its ``$(find NAME)`` resolved by ``packages``,
+    its ``$(arg NAME)`` by ``args`` (``rover.xacro_args``: name -> value, as ``name:=value``).
 
     Raises
     ------
     RobotError
-        Without the xacro package (saying what to install or run), or if xacro fails.
+        Without the xacro package (saying what to install or run), if xacro fails, or for an
+        argument without a value (naming it and the key that sets it).
     """
     try:
         import xacro
@@ -400,11 +452,21 @@ def expand_xacro(path: Path, packages: Packages) -> str:
     substitution_args._eval_find = substitution_args._eval_dict["find"] = find
     try:
         with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
-            doc = xacro.process_file(str(path))
+            doc = xacro.process_file(str(path), mappings=dict(args or {}))
         return doc.toxml()
     except RobotError:
         raise
     except Exception as exc:  # xacro's own errors, XML errors, a missing include
+        cause = exc
+        while getattr(cause, "exc", None) is not None:  # xacro wraps errors, in layers
+            cause = cause.exc
+        if isinstance(cause, RobotError):  # find()'s
+            raise cause from None
+        if isinstance(cause, substitution_args.ArgException):
+            name = str(cause)  # xacro's ArgException is the argument's name
+            raise RobotError(f"robot {path}: xacro argument '{name}' has no value (no default "
+                             f"in the file): set rover.xacro_args.{name} (--set "
+                             f"rover.xacro_args.{name}=VALUE)") from None
         first = (str(exc).splitlines() or [type(exc).__name__])[0]
         raise RobotError(f"robot {path}: xacro cannot expand it ({type(exc).__name__}: "
                          f"{first})") from None
@@ -431,6 +493,14 @@ def _repeated(names: list[str]) -> str | None:
     return twice[0] if twice else None
 
 
+def _z_along(axis: np.ndarray) -> np.ndarray:
+    """A rotation whose z column is the unit vector ``axis``."""
+    helper = np.array([1.0, 0.0, 0.0]) if abs(axis[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    x = np.cross(helper, axis)
+    x /= np.linalg.norm(x)
+    return np.column_stack([x, np.cross(axis, x), axis])
+
+
 def _matrix(origin) -> np.ndarray:
     return np.eye(4) if origin is None else np.asarray(origin, dtype=float)
 
@@ -450,7 +520,8 @@ class UrdfRobot:
     path : path
         The ``.urdf`` file, or a ``.xacro`` (expanded by :func:`expand_xacro`); meshes are
         found by :class:`Packages` (relative to the file, ``file://``, ``package://NAME``).
-    wheel_radius_m, wheels, wheel_effort_nm, package_paths
+    wheel_radius_m, wheels, wheel_effort_nm, package_paths, gazebo_friction, xacro_args, \
+    missing_meshes
         See :func:`load_robot`.
 
     Attributes
@@ -483,7 +554,8 @@ class UrdfRobot:
 
     def __init__(self, path: str | Path, wheel_radius_m: float = 0.0,
                  wheels: tuple[str, ...] | list[str] = (), *, wheel_effort_nm: float = 0.0,
-                 package_paths=()) -> None:
+                 package_paths=(), gazebo_friction: bool = True, xacro_args=None,
+                 missing_meshes: str = "strict") -> None:
         # imported here: yourdfpy (with trimesh) takes ~0.7 s to import, which an MJCF run skips
         import yourdfpy
 
@@ -500,14 +572,27 @@ class UrdfRobot:
         if not (wheel_effort_nm == 0.0 or 0.0 < wheel_effort_nm <= MAX_EFFORT_NM):
             raise RobotError(f"rover.wheel_effort_nm = {wheel_effort_nm} must be 0 (read it from "
                              f"the wheel joints' <limit effort>) or in (0, {MAX_EFFORT_NM:g}] N m")
+        if missing_meshes not in MISSING_MESHES:
+            raise RobotError(f"rover.missing_meshes = {missing_meshes!r} is unknown; allowed: "
+                             f"{', '.join(repr(m) for m in MISSING_MESHES)}")
+        self._missing_meshes = missing_meshes
+        self._radius_override = float(wheel_radius_m)
+        self._gazebo_on = bool(gazebo_friction)
         self.packages = Packages(self.path.parent, package_paths)
         if self.path.suffix.lower() == XACRO_SUFFIX:
-            text = expand_xacro(self.path, self.packages)
+            text = expand_xacro(self.path, self.packages, xacro_args)
         else:
             try:
                 text = self.path.read_text()
             except (OSError, UnicodeDecodeError) as exc:
                 self._fail(f"cannot read it ({exc})")
+            # a .urdf holding xacro (as some ROS packages publish them) is expanded as a
+            # .xacro would be; without the extra, _check_xml says what to install
+            if holds_xacro(text) and xacro_installed():
+                text = expand_xacro(self.path, self.packages, xacro_args)
+                self._warn("a .urdf holding xacro: expanded with xacro as a .xacro file")
+        #: link -> the friction its ground contacts get (Gazebo's mu1/mu2)
+        self.friction: dict[str, float] = {}
         self._check_xml(text)
         self._mesh_cache: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
         with _quiet_yourdfpy():
@@ -525,9 +610,13 @@ class UrdfRobot:
         self._chassis_links = self._fixed_to(self.root)
         for joint in self._joints:
             self._check_joint(joint)
+        replaced: list[str] = []
         for link in self._links.values():
             self._check_inertial(link)
-            self._check_meshes(link)
+            self._check_meshes(link, replaced)
+        if replaced:
+            self._warn("collision meshes not found, replaced by primitives "
+                       "(rover.missing_meshes = 'primitive'): " + "; ".join(replaced))
         self.wheels = self._detect_wheels(float(wheel_radius_m), list(wheels),
                                           float(wheel_effort_nm))
         self.casters = self._detect_casters()
@@ -567,7 +656,10 @@ class UrdfRobot:
                 self._fail(f"holds xacro ({what}): {XACRO_HINT}")
         if not root.get("name"):
             self._fail("<robot> has no name")
-        self._warn_gazebo_friction(root)
+        if self._gazebo_on:
+            self.friction = self._gazebo_friction(root)
+        else:
+            self._warn_gazebo_friction(root)
         for tag in ("link", "joint"):
             names = []
             for i, el in enumerate(root.findall(tag)):
@@ -678,15 +770,144 @@ class UrdfRobot:
             self._fail(f"{where} <inertia>: principal moments {np.round(moments, 9).tolist()} kg m^2 "
                        f"must be > 0 with the two smaller summing to at least the largest")
 
-    def _check_meshes(self, link) -> None:
+    def _check_meshes(self, link, replaced: list[str]) -> None:
         # collision meshes only: a visual one is read (or left out) by visuals()
-        for item in link.collisions:
+        for item in list(link.collisions):
             mesh = item.geometry.mesh if item.geometry is not None else None
             if mesh is None:
                 continue
             found, why = self.packages.resolve(mesh.filename, self.path.parent)
             if found is None:
-                self._fail(f"link '{link.name}' <collision> mesh '{mesh.filename}': {why}")
+                if self._missing_meshes != "primitive":
+                    self._fail(f"link '{link.name}' <collision> mesh '{mesh.filename}': {why} "
+                               f"(or set rover.missing_meshes = \"primitive\")")
+                replaced.append(self._primitive(link, item))
+
+    def _primitive(self, link, item) -> str:
+        """Replace collision ``item`` of ``link`` (its mesh not found) by a primitive and say
+        what it became: a wheel's (a continuous joint about a horizontal axis) by a cylinder
+        about its axle of the wheel's radius (``rover.wheel_radius_m`` for a driven wheel,
+        else a solid cylinder's of its inertia, r^2 = 2 I_axle / m) and width (w^2 = 12
+        I_across / m - 3 r^2, or ``DEFAULT_WHEEL_WIDTH_M``); any other link's by its inertia's
+        equivalent box (the box of the same mass and principal moments, along the principal
+        axes); either at the collision's origin.  A link without ``<inertial>`` loses it."""
+        import yourdfpy
+
+        name = f"'{link.name}'"
+        inertial = link.inertial
+        if inertial is None:
+            link.collisions.remove(item)
+            return f"{name} left without it (no <inertial> to size a primitive)"
+        ti = _matrix(inertial.origin)
+        mass = float(inertial.mass)
+        tensor = ti[:3, :3] @ np.asarray(inertial.inertia, dtype=float) @ ti[:3, :3].T
+        origin = np.eye(4)
+        origin[:3, 3] = _matrix(item.origin)[:3, 3]
+        mover = self._moved_by(link.name)
+        horizontal = math.sin(math.radians(LATERAL_TOLERANCE_DEG))
+        axis = None
+        if mover is not None and mover.type == "continuous":
+            axis = np.asarray(mover.axis, dtype=float) / np.linalg.norm(mover.axis)
+            if abs((self._root_rotation(link.name) @ axis)[2]) >= horizontal:
+                axis = None
+        if axis is not None:
+            i_axle = float(axis @ tensor @ axis)
+            i_across = 0.5 * (float(np.trace(tensor)) - i_axle)
+            driven = mover.parent in self._chassis_links and self._radius_override > 0.0
+            radius = self._radius_override if driven else math.sqrt(2.0 * i_axle / mass)
+            width2 = 12.0 * i_across / mass - 3.0 * radius**2
+            width, note = (math.sqrt(width2), "") if width2 >= MIN_SIZE_M**2 else (
+                DEFAULT_WHEEL_WIDTH_M, f", its inertia gives no width: "
+                f"{DEFAULT_WHEEL_WIDTH_M:g} m used")
+            origin[:3, :3] = _z_along(axis)
+            item.geometry = yourdfpy.Geometry(cylinder=yourdfpy.Cylinder(radius=radius,
+                                                                          length=width))
+            item.origin = origin
+            return (f"{name} cylinder r {radius:.4g} m (from "
+                    f"{'rover.wheel_radius_m' if driven else 'its inertia'}) x {width:.4g} m{note}")
+        moments, axes = np.linalg.eigh(tensor)
+        if np.linalg.det(axes) < 0.0:
+            axes[:, 0] = -axes[:, 0]
+        total = float(np.sum(moments))
+        sides = [max(math.sqrt(max(6.0 * (total - 2.0 * m) / mass, 0.0)), MIN_SIZE_M)
+                 for m in moments]
+        origin[:3, :3] = axes
+        item.geometry = yourdfpy.Geometry(box=yourdfpy.Box(size=np.asarray(sides)))
+        item.origin = origin
+        return f"{name} box {' x '.join(f'{x:.4g}' for x in sides)} m (its inertia's)"
+
+    def _gazebo_friction(self, root) -> dict[str, float]:
+        """Each link's ground friction from ``<gazebo reference="LINK">``'s mu1, mu2 (element
+        text or ``value=``; SDF's ``<mu>`` as mu1), checked; one warning for what MuJoCo cannot
+        express: mu1 != mu2 (the smaller is used in every direction), kp/kd (ignored)."""
+        links = {el.get("name") for el in root.findall("link")}
+        out: dict[str, float] = {}
+        unequal, least, stiff, unknown, fdir = [], [], [], [], False
+        for g in root.iter("gazebo"):
+            ref = g.get("reference")
+            where = f'<gazebo reference="{ref}">' if ref else "<gazebo>"
+            mu = {}
+            for tag in ("mu1", "mu2", "mu"):
+                el = next(g.iter(tag), None)
+                if el is not None:
+                    mu[tag] = self._gazebo_number(el, where)
+            if "mu1" not in mu and "mu" in mu:
+                mu["mu1"] = mu["mu"]
+            el = next(g.iter("fdir1"), None)
+            if el is not None:
+                self._gazebo_direction(el, where)
+            if any(g.find(t) is not None for t in ("kp", "kd")):
+                stiff.append(f"'{ref or '(robot)'}'")
+            if "mu1" not in mu and "mu2" not in mu:
+                continue
+            if ref not in links:
+                unknown.append(f"'{ref or '(robot)'}'")
+                continue
+            mu1, mu2 = mu.get("mu1", GAZEBO_DEFAULT_MU), mu.get("mu2", GAZEBO_DEFAULT_MU)
+            out[ref] = max(min(mu1, mu2), mujoco.mjMINMU)
+            if mu1 != mu2:
+                unequal.append(f"'{ref}' {mu1:g}/{mu2:g}")
+                fdir = fdir or el is not None
+            if min(mu1, mu2) < mujoco.mjMINMU:
+                least.append(f"'{ref}'")
+        notes = []
+        if unequal:
+            notes.append(f"mu1 != mu2 on {', '.join(unequal)}: the smaller used in every "
+                         f"direction (MuJoCo orients a contact's friction by the ground's "
+                         f"collider, not by the wheel{': fdir1 not followed' if fdir else ''})")
+        if least:
+            notes.append(f"mu below MuJoCo's least friction on {', '.join(least)}: "
+                         f"{mujoco.mjMINMU:g} used")
+        if stiff:
+            notes.append(f"kp/kd on {', '.join(stiff)} ignored (Gazebo's stiffness, N/m, has "
+                         f"no sound mapping to MuJoCo's solref, per unit mass)")
+        if unknown:
+            notes.append(f"mu1/mu2 on {', '.join(unknown)} ignored (not a link)")
+        if notes:
+            self._warn("Gazebo friction: " + "; ".join(notes))
+        return out
+
+    def _gazebo_number(self, el, where: str) -> float:
+        raw = el.get("value") if el.get("value") is not None else (el.text or "")
+        try:
+            value = float(raw)
+        except ValueError:
+            value = math.nan
+        if not (math.isfinite(value) and value >= 0.0):
+            self._fail(f"{where} <{el.tag}>: {raw.strip()!r} must be a number >= 0 (a friction "
+                       f"coefficient), or set rover.gazebo_friction = false to ignore it")
+        return value
+
+    def _gazebo_direction(self, el, where: str) -> None:
+        raw = el.get("value") if el.get("value") is not None else (el.text or "")
+        try:
+            xyz = [float(v) for v in raw.split()]
+        except ValueError:
+            xyz = []
+        if not (len(xyz) == 3 and all(math.isfinite(v) for v in xyz)
+                and math.sqrt(sum(v * v for v in xyz)) > 0.0):
+            self._fail(f"{where} <fdir1>: {raw.strip()!r} must be three numbers of non-zero "
+                       f"length (a direction), or set rover.gazebo_friction = false to ignore it")
 
     def _warn_gazebo_friction(self, root) -> None:
         tagged = sorted({g.get("reference") or "(robot)" for g in root.iter("gazebo")
@@ -886,11 +1107,15 @@ class UrdfRobot:
                                   full[0, 1], full[0, 2], full[1, 2]])
         wheel = wheels.get(joint.name) if joint is not None else None
         if wheel is not None:
-            body.add("geom", name=wheel.joint, dclass=contact, size=[wheel.radius_m],
-                     pos=list(wheel.center))
+            geoms = [body.add("geom", name=wheel.joint, dclass=contact, size=[wheel.radius_m],
+                              pos=list(wheel.center))]
         else:
-            for i, c in enumerate(link.collisions):
-                self._add_collision(root, body, f"{link_name}_{i}", c)
+            geoms = [self._add_collision(root, body, f"{link_name}_{i}", c)
+                     for i, c in enumerate(link.collisions)]
+        mu = self.friction.get(link_name)
+        if mu is not None:  # Gazebo's friction, as given: this geom's, not the larger one
+            for geom in filter(None, geoms):
+                geom.set_attributes(priority=_GAZEBO_PRIORITY, friction=[mu, *_SPIN_ROLL])
         for child in self._children[link_name]:
             self._add_body(root, contact, body, child.child, child, wheels, hinges)
         return body
@@ -911,24 +1136,25 @@ class UrdfRobot:
                 attrs["frictionloss"] = float(joint.dynamics.friction)
         return body.add("joint", **attrs)
 
-    def _add_collision(self, root, body, name: str, c) -> None:
+    def _add_collision(self, root, body, name: str, c):
         g = c.geometry
         pos, quat = _pos_quat(_matrix(c.origin))
         if g.box is not None:
-            body.add("geom", type="box", size=(0.5 * np.asarray(g.box.size)).tolist(), pos=pos,
-                     quat=quat)
-        elif g.cylinder is not None:
-            body.add("geom", type="cylinder", size=[g.cylinder.radius, 0.5 * g.cylinder.length],
-                     pos=pos, quat=quat)
-        elif g.sphere is not None:
-            body.add("geom", type="sphere", size=[g.sphere.radius], pos=pos, quat=quat)
-        elif g.mesh is not None:
+            return body.add("geom", type="box", size=(0.5 * np.asarray(g.box.size)).tolist(),
+                            pos=pos, quat=quat)
+        if g.cylinder is not None:
+            return body.add("geom", type="cylinder",
+                            size=[g.cylinder.radius, 0.5 * g.cylinder.length], pos=pos, quat=quat)
+        if g.sphere is not None:
+            return body.add("geom", type="sphere", size=[g.sphere.radius], pos=pos, quat=quat)
+        if g.mesh is not None:
             vertices, faces = self._mesh_arrays(g.mesh)
             # inline vertices: MuJoCo reads only some file formats, trimesh reads them all;
             # the inertia is never used (the link's <inertial> is), "convex" always compiles
             asset = root.asset.add("mesh", name=name, vertex=vertices.ravel().tolist(),
                                    face=faces.ravel().tolist(), inertia="convex")
-            body.add("geom", type="mesh", mesh=asset, pos=pos, quat=quat)
+            return body.add("geom", type="mesh", mesh=asset, pos=pos, quat=quat)
+        return None
 
     def _mesh_arrays(self, mesh) -> tuple[np.ndarray, np.ndarray]:
         """A collision mesh's (vertices [V, 3] m, scaled; faces [F, 3]), read once."""

@@ -517,7 +517,7 @@ def build_world(
         joint, its first body the chassis (see :mod:`rcsmflc.plants.robot` for the rest).
     friction : float
         Sliding friction of ground and wheels (MuJoCo takes the larger of the two, so both
-        are set).
+        are set); a wheel geom with a ``priority`` (a URDF's Gazebo friction) keeps its own.
 
     Returns
     -------
@@ -547,7 +547,8 @@ def build_world(
                     contype=0, conaffinity=0, group=2, rgba=[0.2, 0.4, 0.9, 1])
     wheels = _wheel_contact_geoms(robot)
     for geom in wheels:
-        geom.friction = [friction, 0.005, 0.0001]
+        if geom.priority is None:  # a geom outranking the ground keeps its own friction
+            geom.friction = [friction, 0.005, 0.0001]
 
     # the robot sits on the local plane, heading along +x, its lowest point (the wheels'
     # bottom, for the rover r below the chassis origin) clear of it

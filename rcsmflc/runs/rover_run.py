@@ -78,7 +78,8 @@ def build_plant(scn: Scenario) -> RoverPlant:
     packages = [p if p.startswith("/") else str(ROOT / p) for p in r.package_paths]
     try:
         robot = load_robot(path, r.wheel_radius_m, r.wheels, wheel_effort_nm=r.wheel_effort_nm,
-                           package_paths=packages)
+                           package_paths=packages, gazebo_friction=r.gazebo_friction,
+                           xacro_args=r.xacro_args, missing_meshes=r.missing_meshes)
         check_target_speed(robot, scn.speed.target_mps)
         return RoverPlant(build_profile(scn), scn.terrain.kind, scn.seed, r.timestep_s,
                           r.payload_kg, scn.noise.velocity_std, robot,

@@ -6,8 +6,7 @@ A scenario names its plant and holds one section per concern::
                   extend: a built-in name, or a .toml path relative to the file that names it)
     [welding]     sample period, torch limits, initial output, noise     (welding plant)
     [lti]         num, den of G(z^-1), and the [welding] fields           (lti plant)
-    [[phases]]    set-point segments: name, duration_s, start, end; or kind = "sine",
-                  amplitude, period_s, offset                             (welding, lti)
+    [[phases]]    set-point segments: name, duration_s, start, end       (welding, lti)
     [terrain]     kind, transition_m, [[terrain.segments]] length_m/grade (rover)
     [speed]       target_mps, ramp_s                                      (rover)
     [rover]       timestep_s, payload_kg, robot (.xml | .urdf), wheel overrides (rover)
@@ -162,35 +161,17 @@ class LTISection(WeldingSection):
 
 @dataclass
 class Phase:
-    """One set-point segment, in the plant's output units (their range is the plant section's:
-    Scenario.validate).  ``kind = "ramp"`` (default): from ``start`` (default: the previous
-    end) to ``end`` (a step: start = end).  ``kind = "sine"``: ``offset + amplitude
-    sin(2 pi t / period_s)``, t from the phase's start (it starts at ``offset``; no start or
-    end: it ends on its curve, where the next phase starts by default)."""
+    """One set-point segment: from ``start`` (default: the previous end) to ``end``, in the
+    plant's output units (their range is the plant section's: Scenario.validate)."""
 
     name: str = ""
     duration_s: float = 1.0
     end: float = 0.0
     start: float | None = None
-    kind: Literal["ramp", "sine"] = "ramp"
-    amplitude: float = 0.0
-    period_s: float = 0.0
-    offset: float = 0.0
 
     def validate(self) -> None:
         # the upper bound is the run's step cap (Scenario.validate: it needs the sample period)
         require(self.duration_s > 0, "duration_s", f"must be > 0, got {show(self.duration_s)}")
-        if self.kind == "sine":
-            require(self.period_s > 0, "period_s",
-                    f"must be > 0 s for a sine phase, got {show(self.period_s)}")
-            require(self.start is None, "start",
-                    "must not be given for a sine phase: it starts at its offset")
-            require(self.end == 0.0, "end",
-                    "must not be given for a sine phase: it ends on its curve")
-        else:
-            for key in ("amplitude", "period_s", "offset"):
-                require(getattr(self, key) == 0.0, key,
-                        'is for a sine phase: set kind = "sine" (a ramp has start and end)')
 
 
 @dataclass
@@ -271,7 +252,10 @@ class RoverSection:
     robot (an MJCF ``.xml``, a ``.urdf`` or ``.xacro``, relative to the checkout), and for a
     URDF the wheels' radius (m; 0 = from their collision geometry), joints (empty =
     detected) and motor torque limit (N m; 0 = their ``<limit effort>``), and the folders
-    searched for its ``package://`` names (relative to the checkout; then ROS_PACKAGE_PATH)."""
+    searched for its ``package://`` names (relative to the checkout; then ROS_PACKAGE_PATH);
+    whether its Gazebo ``mu1``/``mu2`` set its contacts' friction, its xacro arguments
+    (name -> value) and what a collision mesh not found does ("strict": bad input;
+    "primitive": replaced by a cylinder or box)."""
 
     timestep_s: float = 0.002
     payload_kg: float = 0.0
@@ -281,9 +265,18 @@ class RoverSection:
     wheel_effort_nm: float = 0.0
     package_paths: list[str] = field(default_factory=list)
     max_duration_s: float = 0.0
+    gazebo_friction: bool = True
+    xacro_args: dict = field(default_factory=dict)
+    missing_meshes: Literal["strict", "primitive"] = "strict"
 
     def validate(self) -> None:
         _within(self.timestep_s, *TIMESTEP_RANGE_S, "timestep_s", " s")
+        require(isinstance(self.xacro_args, dict), "xacro_args",
+                f"must be a table of strings (xacro's name:=value), got {show(self.xacro_args)}")
+        for name, value in self.xacro_args.items():
+            require(isinstance(value, str), f"xacro_args.{name}",
+                    f"must be a string (xacro's arguments are text: --set "
+                    f"'rover.xacro_args.{name}=\"{show(value)}\"'), got {show(value)}")
         _within(self.payload_kg, 0.0, MAX_PAYLOAD_KG, "payload_kg", " kg")
         # the upper bound is the run's step cap (Scenario.validate)
         require(self.max_duration_s >= 0, "max_duration_s", "must be >= 0 (0 = from the profile)")
@@ -366,11 +359,6 @@ class Scenario:
             sec = self.plant_section
             for i, ph in enumerate(self.phases):
                 _within(ph.end, -sec.Y_MAX, sec.Y_MAX, f"phases[{i}].end", sec.Y_UNIT)
-                if ph.kind == "sine":
-                    _within(ph.offset, -sec.Y_MAX, sec.Y_MAX, f"phases[{i}].offset", sec.Y_UNIT)
-                    top = sec.Y_MAX - abs(ph.offset)
-                    _within(abs(ph.amplitude), 0.0, top, f"phases[{i}].amplitude",
-                            f"{sec.Y_UNIT} (|amplitude| + |offset| <= {show(sec.Y_MAX)})")
                 if ph.start is not None:
                     _within(ph.start, -sec.Y_MAX, sec.Y_MAX, f"phases[{i}].start", sec.Y_UNIT)
         self._check_steps()

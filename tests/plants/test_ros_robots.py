@@ -443,8 +443,10 @@ def test_without_the_xacro_extra_the_error_says_what_to_install(refused, tmp_pat
             "a xacro file", "pip install 'rcsmflc[xacro]'", "xacro FILE.xacro > FILE.urdf")
 
 
-def test_a_urdf_still_holding_xacro_gets_the_same_hint(refused, tmp_path):
-    """The xacro file renamed .urdf is refused naming the ${...} it holds, with the hint."""
+def test_a_urdf_still_holding_xacro_gets_the_same_hint(refused, tmp_path, monkeypatch):
+    """Without the xacro extra, the xacro file renamed .urdf is refused naming the ${...} it
+    holds, with the hint (with it, it is expanded: tests/plants/test_published_descriptions.py)."""
+    monkeypatch.setitem(sys.modules, "xacro", None)  # what `import xacro` meets uninstalled
     path = tmp_path / "skid.urdf"
     path.write_text(XACRO)
     refused(["run", "rover-uphill", "--robot", str(path), "--no-rrd"],
@@ -466,19 +468,19 @@ def gazebo_friction(root) -> None:
     for link in ("left_wheel", "right_wheel"):
         g = ET.SubElement(root, "gazebo", reference=link)
         ET.SubElement(g, "mu1").text = "0.9"
-        ET.SubElement(g, "mu2").text = "0.9"
+        ET.SubElement(g, "mu2").text = "0.5"
 
 
 @pytest.mark.parametrize("edit, words", [
     (heavy_wheels("left_wheel", "right_wheel"),
      ["'left_wheel_joint' 0.5 > 0.0173 kg m^2", "'right_wheel_joint' 0.5", "more than m r^2"]),
-    (gazebo_friction, ["<mu1>/<mu2>", "left_wheel, right_wheel", "ignored",
-                       "sliding friction 1.0"]),
+    (gazebo_friction, ["Gazebo friction", "mu1 != mu2", "'left_wheel' 0.9/0.5",
+                       "'right_wheel' 0.9/0.5", "the smaller used in every direction"]),
 ])
 def test_doubtful_input_is_one_warning_line_and_the_run_goes_on(cli, tmp_path, edit, words):
     """Wheels heavier about the axle than a ring of their mass (0.5 > 1.2 x 0.12^2 kg m^2), or
-    Gazebo <mu1>/<mu2> tags, print one warning line (once in a comparison of two laws) and
-    the run goes on to the end."""
+    Gazebo mu1 != mu2 (which MuJoCo cannot orient by the wheel), print one warning line (once
+    in a comparison of two laws) and the run goes on to the end."""
     path = edited(DIFFBOT, edit, tmp_path / "in" / "robot.urdf")
     for argv in (["run", "rover-uphill", "--json"],
                  ["compare", "rover-uphill", "--controllers", "rcsmflc,none"]):
