@@ -64,6 +64,15 @@ of :class:`RCParams`, switchable on its own (``tools/ablation.py`` switches each
     its universe move on by a learnt drift per event, the average of the law's own moves
     (an exponential mean, this the weight of the newest move), so the search works on what
     is left; off (the drift forgotten) while the set-point holds;
+``ramp_gain``
+    a set-point that curves (a parabola, a sine) changes the slope u must follow at every
+    event, and a mean of the moves per event lags the change of slope (the last of eight
+    ramps of growing slope ended 1.6 % of the range behind): the drift is learnt instead per
+    unit of the set-point's change (a gain, du/dy_d, the plant's inverse DC gain, by
+    normalised least mean squares at ``ramp_drift``'s weight), and each event's drift is that
+    gain times the set-point's change over the event at its latest rate (the controller's
+    ``yd_rate``).  On a ramp (a constant change) it is the per-event mean; off, the per-event
+    mean;
 ``ramp_takeback``
     when a moving set-point stops, the lead its ramp had built is taken back at once: behind
     a lag H, tracking a ramp needs u ahead of the input that holds the set-point by
@@ -144,7 +153,7 @@ class RCParams:
         ``initial_width_frac`` of the actuator range around the initial output (robust law).
     event_period_s, lead_s, noise_sigmas, expand_factor, landing, bracket_margin,
     lag_refractory, lag_lead, stretch_events, max_stretches, answer_stretch, interpolate,
-    anti_windup, ramp_drift, ramp_takeback, ramp_lag_id, hold_lag_id, rate_span_frac,
+    anti_windup, ramp_drift, ramp_gain, ramp_takeback, ramp_lag_id, hold_lag_id, rate_span_frac,
     ramp_first_frac, min_delta_frac :
         The robust law's remedies (see the module docstring).
     initial_width_frac : float
@@ -186,6 +195,7 @@ class RCParams:
     interpolate: bool = True
     anti_windup: bool = True
     ramp_drift: float = 0.02
+    ramp_gain: bool = True
     ramp_takeback: bool = True
     ramp_lag_id: bool = True
     hold_lag_id: bool = True

@@ -19,7 +19,7 @@ once per event on the *predicted* error, through four parts, each answering one 
   ``lag_lead``, ``stretch_events`` / ``max_stretches``, ``answer_stretch``, ``ramp_lag_id``,
   ``hold_lag_id``)
 * :class:`~rcsmflc.control.rc_setpoint.SetpointDrift`: how far must u move on per event to
-  follow a moving set-point, and take back when it stops?  (``ramp_drift``,
+  follow a moving set-point, and take back when it stops?  (``ramp_drift``, ``ramp_gain``,
   ``ramp_takeback``)
 
 The law itself keeps the per-sample path (sums, ``interpolate``), ``anti_windup`` and
@@ -64,7 +64,8 @@ class RCSMFLC(RCCore):
        event period and lead it sets, :class:`~rcsmflc.control.rc_timing.PlantTiming`);
     5. the rule base (eq. 45) moves u by one subset of the universe placed ahead of u.
     6. on a moving set-point, once it has crossed, the target moves on by the drift learnt
-       from the law's own moves (``ramp_drift``), and the plant's lag is fitted on the
+       from the law's own moves (``ramp_drift``; per unit of the set-point's change,
+       ``ramp_gain``, so it follows a curve), and the plant's lag is fitted on the
        period means (``ramp_lag_id``); when it stops, the lead the ramp built is taken
        back (``ramp_takeback``); while it holds, the lag is fitted too (``hold_lag_id``)
        (:class:`~rcsmflc.control.rc_setpoint.SetpointDrift`,
@@ -91,7 +92,8 @@ class RCSMFLC(RCCore):
         self._answer = AnswerTime(p.answer_stretch)
         # the first move's answer awaited: its watch, called per sample (else None)
         self._answer_watch = None
-        self._ramp = SetpointDrift(p.ramp_drift)
+        self._ramp = SetpointDrift(p.ramp_drift, p.ramp_gain)
+        self._rate = 0.0  # the set-point's last rate while moving (ramp_gain)
         self._sum = self._sq = 0.0
         self._ysum = self._usum = 0.0  # ramp_lag_id: sums of y and u while moving
         self._nsum = 0
@@ -143,6 +145,7 @@ class RCSMFLC(RCCore):
             self._sq += d * d
         if yd_rate:
             self._moving = True
+            self._rate = yd_rate
             # ramp_lag_id's period means: y and the input it answers (u before this
             # sample's move), on a moving set-point only (the rover's loop never pays)
             self._ysum += y
@@ -271,6 +274,10 @@ class RCSMFLC(RCCore):
         while the set-point holds, the hold's fit."""
         p, timing = self.p, self._timing
         fit = timing.fit
+        if p.ramp_gain and moving:
+            # the set-point's change over the next event at its latest rate (a ramp's: its
+            # change per event; the last moving one's at its stop, for the take-back)
+            self._ramp.set_step(self._rate * timing.m * self.dt_s)
         if moving and p.ramp_drift and self.crossings:
             if p.ramp_lag_id:
                 fit.add(ybar, ubar)
@@ -280,7 +287,7 @@ class RCSMFLC(RCCore):
                 if p.ramp_lag_id:
                     timing.adopt_fitted_lag()
                 target = self._take_back(target)
-            self._ramp.drift = 0.0
+            self._ramp.forget()
             if p.hold_lag_id and not moving:
                 if self._fit_moving:
                     fit.restart()  # a hold's fit starts where the ramp's ended

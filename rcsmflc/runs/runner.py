@@ -29,18 +29,23 @@ from .trace import STOPS, Recorder, RunResult, Trace, no_gc, stop_message, summa
 
 def phase_reference(scn: Scenario) -> tuple[np.ndarray, list[tuple[str, int, int]], float]:
     """Set-point per sample, the phases ``(name, start, stop)`` and the sample period (s)
-    of a scenario of a discrete plant (welding, lti)."""
+    of a scenario of a discrete plant (welding, lti): a ramp from its start (default: the
+    previous phase's end) to its end, or a sine from the phase's start time."""
     dt = scn.plant_section.sample_period_s
     values: list[np.ndarray] = []
     phases = []
     prev = scn.plant_section.y0
     k = 0
     for i, (ph, n) in enumerate(zip(scn.phases, scn.phase_samples())):
-        start = prev if ph.start is None else ph.start
-        values.append(start + (ph.end - start) * np.arange(1, n + 1) / n)
+        if ph.kind == "sine":
+            t = dt * np.arange(1, n + 1)
+            values.append(ph.offset + ph.amplitude * np.sin(2.0 * np.pi / ph.period_s * t))
+        else:
+            start = prev if ph.start is None else ph.start
+            values.append(start + (ph.end - start) * np.arange(1, n + 1) / n)
         phases.append((ph.name or f"phase-{i}", k, k + n))
         k += n
-        prev = ph.end
+        prev = float(values[-1][-1]) if ph.kind == "sine" else ph.end
     return np.concatenate(values), phases, dt
 
 

@@ -6,7 +6,8 @@ A scenario names its plant and holds one section per concern::
                   extend: a built-in name, or a .toml path relative to the file that names it)
     [welding]     sample period, torch limits, initial output, noise     (welding plant)
     [lti]         num, den of G(z^-1), and the [welding] fields           (lti plant)
-    [[phases]]    set-point segments: name, duration_s, start, end       (welding, lti)
+    [[phases]]    set-point segments: name, duration_s, start, end; or kind = "sine",
+                  amplitude, period_s, offset                             (welding, lti)
     [terrain]     kind, transition_m, [[terrain.segments]] length_m/grade (rover)
     [speed]       target_mps, ramp_s                                      (rover)
     [rover]       timestep_s, payload_kg, robot (.xml | .urdf), wheel overrides (rover)
@@ -161,17 +162,35 @@ class LTISection(WeldingSection):
 
 @dataclass
 class Phase:
-    """One set-point segment: from ``start`` (default: the previous end) to ``end``, in the
-    plant's output units (their range is the plant section's: Scenario.validate)."""
+    """One set-point segment, in the plant's output units (their range is the plant section's:
+    Scenario.validate).  ``kind = "ramp"`` (default): from ``start`` (default: the previous
+    end) to ``end`` (a step: start = end).  ``kind = "sine"``: ``offset + amplitude
+    sin(2 pi t / period_s)``, t from the phase's start (it starts at ``offset``; no start or
+    end: it ends on its curve, where the next phase starts by default)."""
 
     name: str = ""
     duration_s: float = 1.0
     end: float = 0.0
     start: float | None = None
+    kind: Literal["ramp", "sine"] = "ramp"
+    amplitude: float = 0.0
+    period_s: float = 0.0
+    offset: float = 0.0
 
     def validate(self) -> None:
         # the upper bound is the run's step cap (Scenario.validate: it needs the sample period)
         require(self.duration_s > 0, "duration_s", f"must be > 0, got {show(self.duration_s)}")
+        if self.kind == "sine":
+            require(self.period_s > 0, "period_s",
+                    f"must be > 0 s for a sine phase, got {show(self.period_s)}")
+            require(self.start is None, "start",
+                    "must not be given for a sine phase: it starts at its offset")
+            require(self.end == 0.0, "end",
+                    "must not be given for a sine phase: it ends on its curve")
+        else:
+            for key in ("amplitude", "period_s", "offset"):
+                require(getattr(self, key) == 0.0, key,
+                        'is for a sine phase: set kind = "sine" (a ramp has start and end)')
 
 
 @dataclass
@@ -359,6 +378,11 @@ class Scenario:
             sec = self.plant_section
             for i, ph in enumerate(self.phases):
                 _within(ph.end, -sec.Y_MAX, sec.Y_MAX, f"phases[{i}].end", sec.Y_UNIT)
+                if ph.kind == "sine":
+                    _within(ph.offset, -sec.Y_MAX, sec.Y_MAX, f"phases[{i}].offset", sec.Y_UNIT)
+                    top = sec.Y_MAX - abs(ph.offset)
+                    _within(abs(ph.amplitude), 0.0, top, f"phases[{i}].amplitude",
+                            f"{sec.Y_UNIT} (|amplitude| + |offset| <= {show(sec.Y_MAX)})")
                 if ph.start is not None:
                     _within(ph.start, -sec.Y_MAX, sec.Y_MAX, f"phases[{i}].start", sec.Y_UNIT)
         self._check_steps()

@@ -46,3 +46,62 @@ def test_events_stretched_for_a_dead_time_keep_the_drifts_time_constant(monkeypa
     ramp = SetpointDrift(0.02)
     ramp.keep_seconds(16, 4)
     assert ramp.weight == 0.02
+
+
+def test_the_gain_on_a_constant_change_is_the_mean_move_per_event():
+    """``ramp_gain`` on a ramp (the same set-point change every event): the same drifts as
+    the mean of the moves per event (at weight 0.5, 0.5, 0.75, ...), the gain the drift per
+    unit of change."""
+    ramp = SetpointDrift(0.5, ramp_gain=True)
+    drifts = []
+    for _ in range(20):
+        ramp.set_step(2.0)
+        ramp.learn(1.0)
+        drifts.append(ramp.drift)
+    assert drifts[:2] == pytest.approx([0.5, 0.75])
+    assert ramp.gain == pytest.approx(0.5, abs=1e-5)
+
+
+def test_the_gain_follows_a_growing_change_at_once():
+    """A change that grows each event with a fixed gain (moves = 0.3 x change): once learnt,
+    the drift is the gain times this event's change, not a mean that lags it."""
+    ramp = SetpointDrift(0.2, ramp_gain=True)
+    for k in range(1, 200):
+        ramp.set_step(0.01 * k)
+        ramp.learn(0.3 * 0.01 * k)
+    ramp.set_step(5.0)
+    assert ramp.drift == pytest.approx(1.5, rel=1e-6)
+
+
+def test_a_crest_neither_divides_by_zero_nor_throws_the_gain():
+    """A change through 0 (a sine's crest): no change learns nothing; a tiny one is
+    normalised by the mean square of the past changes, so a move of noise barely moves the
+    gain."""
+    ramp = SetpointDrift(0.5, ramp_gain=True)
+    for _ in range(10):
+        ramp.set_step(1.0)
+        ramp.learn(0.4)
+    gain = ramp.gain
+    ramp.set_step(0.0)
+    ramp.learn(0.1)
+    assert ramp.gain == gain and ramp.drift == 0.0
+    ramp.set_step(1e-6)
+    ramp.learn(0.1)
+    assert ramp.gain == pytest.approx(gain, abs=1e-6)
+
+
+def test_forget_clears_the_drift_and_keeps_its_gain():
+    """The set-point holds: the drift is 0; the gain (the plant's) is kept for the next ramp,
+    and a change of a rounding error then learns nothing from a move."""
+    ramp = SetpointDrift(0.5, ramp_gain=True)
+    for _ in range(10):
+        ramp.set_step(1.0)
+        ramp.learn(0.4)
+    gain = ramp.gain
+    ramp.forget()
+    assert ramp.drift == 0.0 and ramp.gain == gain
+    ramp.set_step(7e-15)
+    ramp.learn(0.1)
+    assert ramp.gain == pytest.approx(gain, abs=1e-12)
+    ramp.set_step(2.0)
+    assert ramp.drift == pytest.approx(2.0 * gain)

@@ -326,3 +326,40 @@ def test_controller_parameters_that_overflow_or_divide_by_zero_are_refused(
     """A controller parameter that would overflow or divide by zero in the law (an internal
     error before) is refused at load time naming the field."""
     refused(run_set("welding-step", *sets) + ["--controller", controller], field)
+
+
+# -- the sine set-point phase ------------------------------------------------------------------
+@pytest.mark.parametrize("assignment,field", [
+    ("phases.0.period_s=0", "phases[0].period_s"),
+    ("phases.0.start=1", "phases[0].start"),
+    ("phases.0.end=5", "phases[0].end"),
+    ("phases.0.amplitude=1e5", "phases[0].amplitude"),
+    ("phases.0.offset=1e5", "phases[0].offset"),
+    ("phases.1.amplitude=3", "phases[1].amplitude"),
+])
+def test_a_bad_sine_phase_is_refused_naming_the_field(refused, assignment, field):
+    """A sine phase needs period_s > 0 and no start or end (it starts at its offset and
+    ends on its curve), and |amplitude| + |offset| within the output's bound; a sine's
+    field on a ramp phase asks for kind = "sine".  One line naming the field."""
+    refused(run_set("welding-sine", assignment), field)
+
+
+def test_a_sine_phase_is_its_curve_and_the_next_phase_starts_where_it_ends(tmp_path):
+    """welding-sine: 40 + 30 sin(2 pi t / 10 s) at each sample from the phase's start, then
+    the hold at 40 K/s; a phase after a sine starts by default at the sine's last value
+    (here its crest, 70 K/s, ramping to 0 over 1 s)."""
+    import numpy as np
+
+    from rcsmflc.runs.runner import phase_reference
+
+    ref, phases, dt = phase_reference(scenarios.load("welding-sine"))
+    t = dt * np.arange(1, 1001)
+    assert np.allclose(ref[:1000], 40.0 + 30.0 * np.sin(2 * np.pi * t / 10.0))
+    assert np.allclose(ref[1000:], 40.0)
+    assert [p[0] for p in phases] == ["sine", "hold"]
+    path = tmp_path / "crest.toml"
+    path.write_text('base = "welding-step"\nphases = [\n  { duration_s = 2.5, kind = "sine", '
+                    'amplitude = 30.0, period_s = 10.0, offset = 40.0 },\n'
+                    '  { duration_s = 1.0, end = 0.0 },\n]\n', encoding="utf-8")
+    ref, _, _ = phase_reference(scenarios.load(str(path)))
+    assert ref[249] == pytest.approx(70.0) and ref[250] == pytest.approx(70.0 * 0.99)
