@@ -206,3 +206,13 @@ def assert_close_tree(expected, actual, rtol: float = 1e-9, where: str = "") -> 
     else:
         assert actual == expected, where
 
+
+def strip_wall_clock(line: dict) -> dict:
+    """A sweep's result line (a copy) without the wall-clock fields, the only ones that
+    differ between two runs of one task."""
+    from rcsmflc.runs import sweep
+
+    line = json.loads(json.dumps(line))
+    for k in sweep.WALL_CLOCK_FIELDS:
+        line.get("result", {}).pop(k, None)
+    return line

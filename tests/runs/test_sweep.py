@@ -7,6 +7,7 @@ import json
 import sys
 
 import pytest
+from conftest import strip_wall_clock
 
 from rcsmflc import cli
 from rcsmflc.runs import sweep
@@ -43,14 +44,6 @@ def _sweep(tmp_path, capsys, spec_text, *extra, name="s"):
 
 def _lines(path):
     return [json.loads(x) for x in path.read_text().splitlines()]
-
-
-def _strip(line: dict) -> dict:
-    """A line without the wall-clock fields (the only ones that differ between runs)."""
-    line = json.loads(json.dumps(line))
-    for k in sweep.WALL_CLOCK_FIELDS:
-        line.get("result", {}).pop(k, None)
-    return line
 
 
 @pytest.fixture(scope="module")
@@ -99,7 +92,7 @@ def test_local_two_workers(local_run):
     noise = lines[5]["overrides"]["welding.noise_std"]
     direct = run(scenarios.load(t.scenario, [f"welding.noise_std={noise!r}"],
                                 t.controller, t.seed)).summary
-    assert _strip({"result": direct}) == _strip({"result": lines[5]["result"]})
+    assert strip_wall_clock({"result": direct}) == strip_wall_clock({"result": lines[5]["result"]})
 
 
 def test_draws_depend_on_the_spec_seed_only(tmp_path):
@@ -127,7 +120,7 @@ def test_dask_local_cluster_gives_the_same_lines(local_run, tmp_path, capsys):
     cap = capsys.readouterr()
     assert status == 0, cap.err
     assert json.loads(cap.out)["runs"] == 16
-    assert [_strip(x) for x in _lines(out)] == [_strip(x) for x in _lines(out_local)]
+    assert [strip_wall_clock(x) for x in _lines(out)] == [strip_wall_clock(x) for x in _lines(out_local)]
 
 
 def test_address_without_dask_is_exit_2(tmp_path, capsys, monkeypatch):
@@ -151,7 +144,7 @@ def test_resume_after_a_partial_file(local_run, tmp_path, capsys):
     got = out.read_text().splitlines(keepends=True)
     for i in (7, 0, 3, 12, 9):  # kept byte for byte
         assert got[i] == full[i]
-    assert [_strip(json.loads(x)) for x in got] == [_strip(json.loads(x)) for x in full]
+    assert [strip_wall_clock(json.loads(x)) for x in got] == [strip_wall_clock(json.loads(x)) for x in full]
     # a complete file: nothing to run, the same summary
     status = cli.main(["sweep", str(spec), "--out", str(out), "--resume", "--json"])
     assert status == 0 and json.loads(capsys.readouterr().out)["resumed"] == 16

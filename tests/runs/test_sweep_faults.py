@@ -18,6 +18,7 @@ import time
 from pathlib import Path
 
 import pytest
+from conftest import strip_wall_clock
 
 from rcsmflc import cli
 from rcsmflc.runs import sweep
@@ -34,12 +35,6 @@ OTHER_SPEC = 'scenario = "welding-step"\ncontrollers = ["pid"]\nseeds = [40, 41]
 COMMAND = [sys.executable, "-c", "import sys; from rcsmflc.cli import main; sys.exit(main())"]
 
 
-def _strip(line: dict) -> dict:
-    for k in sweep.WALL_CLOCK_FIELDS:
-        line.get("result", {}).pop(k, None)
-    return line
-
-
 @pytest.fixture(scope="module")
 def clean(tmp_path_factory):
     """The slow spec run cleanly: (spec path, its lines in order, stripped)."""
@@ -50,7 +45,7 @@ def clean(tmp_path_factory):
     out = tmp / "clean.jsonl"
     with contextlib.redirect_stdout(io.StringIO()):
         assert cli.main(["sweep", str(spec), "--out", str(out), "--workers", "2", "--quiet"]) == 0
-    lines = [_strip(json.loads(x)) for x in out.read_text().splitlines()]
+    lines = [strip_wall_clock(json.loads(x)) for x in out.read_text().splitlines()]
     assert len(lines) == 12 and all("result" in ln for ln in lines), lines
     return spec, lines
 
@@ -59,7 +54,7 @@ def _check(out: Path, clean, complete: bool = True) -> int:
     """Every line of ``out`` is the clean run's line of its task; all of them, in order, if
     ``complete``.  Returns the number of lines."""
     by_task = {ln["task"]: ln for ln in clean[1]}
-    got = [_strip(json.loads(x)) for x in out.read_text().splitlines()]
+    got = [strip_wall_clock(json.loads(x)) for x in out.read_text().splitlines()]
     for ln in got:
         assert ln == by_task[ln["task"]]
     assert len({ln["task"] for ln in got}) == len(got)
