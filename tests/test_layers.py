@@ -18,6 +18,7 @@ ALLOWED = {
     "plants": set(),
     "runs": {"control", "plants"},
     "views": {"runs", "control", "plants"},
+    "gym": {"runs", "control", "plants", "views"},
     "cli": {"runs", "control", "plants", "views"},
     "__init__": {"runs", "control", "plants", "views"},
     "config": set(),

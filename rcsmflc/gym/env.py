@@ -1,0 +1,402 @@
+"""``rcsmflc/RoverSpeed-v0``: a rover scenario's speed loop as a Gymnasium environment.
+
+The hybrid PD + feedforward law of :mod:`rcsmflc.control.hybrid` stays in the loop and the
+action is its adaptive term F_RC (N), the slot RC-SMFLC fills in ``rcsmflc run``
+(``action="total"``: the whole longitudinal force instead).  One step is one control period:
+the action is held over ``control_period_s`` (default: the physics step) while the PD and
+the feedforward act at every physics step, as in the run.  The spaces, the reward and the
+episode's end: docs/gym.md.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import time
+from collections.abc import Mapping
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from ..config import ConfigError
+from ..control.base import Controller
+from ..control.baselines import Differentiator
+from ..control.hybrid import Hybrid
+from ..plants.robot import RobotError
+from ..runs import laws
+from ..runs.rover_run import POSE_RATE_HZ, _Samples, build_heading, build_plant
+from ..runs.scenario import toml_literal
+from ..runs.trace import STOPS, Recorder
+from .finish import finish, segment_names
+
+#: the observation's elements, in order (units in the names; docs/gym.md)
+OBSERVATION = ("error_mps", "error_rate_mps2", "setpoint_mps", "setpoint_rate_mps2",
+               "last_action_n", "imu_pitch_rad", "saturation")
+ACTIONS = ("adaptive", "total")
+
+
+class _Action(Controller):
+    """The hybrid's adaptive slot filled by the environment's action (held, clipped, a NaN
+    held as any controller's is)."""
+
+    name = ""
+
+    def reset(self) -> None:
+        self._reset_common()
+        self.value = 0.0
+
+    def _update(self, y, y_d, yd_rate, saturation):
+        return self.value
+
+
+class _Episode:
+    """The state of one episode: plant, loops, what is recorded, where the set-point is."""
+
+    def __init__(self, scn, plant, action: str, every: int, bodies: bool) -> None:
+        self.scn, self.plant, self.every, self.bodies = scn, plant, every, bodies
+        h = scn.hybrid
+        self.slot = _Action(None, plant.dt_s, -plant.u_max, plant.u_max)
+        self.hyb = Hybrid(self.slot, plant.nominal_mass_kg, plant.reflected_inertia_kg, h.kp, h.kd,
+                          plant.dt_s, plant.u_min, plant.u_max, h.derivative_filter_s,
+                          h.speed_filter_s)
+        self.total = action == "total"
+        self.heading, self.h_every = build_heading(scn, plant)
+        self.h_rec = None
+        self.visuals = None
+        if bodies:
+            try:
+                self.visuals = plant.visual_bodies()
+            except RobotError as exc:
+                raise ConfigError(str(exc)) from None
+        #: whose inspection attributes are recorded (a ControllerPolicy's law, if one acts)
+        self.inspect = self.slot
+        self.controller_name = "gym"
+        self.rec = None
+        self.advance = None
+        self.k = 0
+        self.wall_s = 0.0
+        self.done = False
+        self.summary = None
+        self.result = None
+
+
+class RoverSpeedEnv(gym.Env):
+    """A rover scenario's speed loop; see the module docstring and docs/gym.md.
+
+    Parameters
+    ----------
+    scenario : str or Path
+        A rover scenario: a built-in name (``rcsmflc list``) or a ``.toml`` file.
+    robot : str or Path, optional
+        Another robot (``.urdf``, ``.xacro``, ``.xml``), as ``--robot``.
+    overrides : mapping or sequence of str
+        Scenario fields by dotted key, as ``--set`` (``{"noise.velocity_std": 0.02}``).
+    action : {"adaptive", "total"}
+        The adaptive term F_RC of the hybrid law (N), or the whole force (N).
+    control_period_s : float, optional
+        How long one action is held, s: a whole number of physics steps (default one).
+    action_cost : float
+        c of the reward ``-|e| dt - c |dF| dt``, (m/s) per N (default 1e-3).
+    render_mode : {None, "rerun", "rgb_array"}
+        ``"rerun"``: each episode is written as a recording at its end (to ``rrd``);
+        ``"rgb_array"``: :meth:`render` returns a frame (needs a GL backend for MuJoCo).
+    rrd : str or Path, optional
+        The recording of ``render_mode="rerun"`` (default ``recordings/<scenario>-gym.rrd``).
+    """
+
+    metadata = {"render_modes": ["rerun", "rgb_array"], "render_fps": 30}
+
+    def __init__(self, scenario: str | Path = "rover-uphill", robot: str | Path | None = None,
+                 overrides: Mapping | list | tuple | None = None, action: str = "adaptive",
+                 control_period_s: float | None = None, action_cost: float = 1e-3,
+                 render_mode: str | None = None, rrd: str | Path | None = None) -> None:
+        if action not in ACTIONS:
+            raise ConfigError(f"action: expected one of {', '.join(ACTIONS)}, got {action!r}")
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ConfigError(f"render_mode: expected None, 'rerun' or 'rgb_array', got "
+                              f"{render_mode!r}")
+        if isinstance(action_cost, bool) or not isinstance(action_cost, (int, float)) or not (
+                math.isfinite(action_cost) and action_cost >= 0):
+            raise ConfigError(f"action_cost: expected a finite number >= 0, got {action_cost!r}")
+        if isinstance(overrides, Mapping):
+            self._sets = [f"{k}={toml_literal(v)}" for k, v in overrides.items()]
+        elif overrides is None or isinstance(overrides, (list, tuple)):
+            self._sets = [str(s) for s in overrides or ()]
+        else:
+            raise ConfigError(f"overrides: expected a mapping or a list of 'key=value', got "
+                              f"{type(overrides).__name__}")
+        self._ref = str(scenario)
+        self._robot = None if robot is None else os.path.abspath(robot)
+        self.action_mode = action
+        self.action_cost = float(action_cost)
+        self.render_mode = render_mode
+        scn = self.scenario()
+        if scn.plant != "rover":
+            raise ConfigError(f"scenario: {scn.name!r} is a {scn.plant} scenario; "
+                              f"rcsmflc/RoverSpeed-v0 drives rover scenarios only")
+        self._seed = scn.seed
+        self._plant = build_plant(scn)
+        self._plant_seed = scn.seed
+        dt = self._plant.dt_s
+        if control_period_s is None:
+            self.every = 1
+        else:
+            every = round(control_period_s / dt) if isinstance(control_period_s, (int, float)) \
+                and math.isfinite(control_period_s) else 0
+            if every < 1 or abs(every * dt - control_period_s) > 1e-9 * max(1.0, every):
+                raise ConfigError(f"control_period_s: expected a whole number (>= 1) of physics "
+                                  f"steps of rover.timestep_s = {dt:g} s, got {control_period_s!r}")
+            self.every = every
+        self.period_s = self.every * dt
+        p = self._plant
+        lo, hi = (-p.u_max, p.u_max) if action == "adaptive" else (p.u_min, p.u_max)
+        self.action_space = spaces.Box(lo, hi, shape=(1,), dtype=np.float64)
+        self._lo, self._hi = float(lo), float(hi)
+        inf = np.inf
+        self.observation_space = spaces.Box(
+            np.array([-inf, -inf, -inf, -inf, lo, -np.pi, -1.0]),
+            np.array([inf, inf, inf, inf, hi, np.pi, 1.0]), dtype=np.float64)
+        self._rrd = None
+        if render_mode == "rerun":
+            from ..views import targets
+
+            self._rrd = targets.check_path(rrd if rrd is not None else
+                                           targets.default_path(scn.name, "gym"))
+        self._renderer = None
+        if render_mode == "rgb_array":
+            self._renderer = self._make_renderer(p.model)
+        self.episode_id = 0
+        self._ep = None
+
+    # -- the scenario ---------------------------------------------------------------------
+    def scenario(self, controller: str | None = None, seed: int | None = None):
+        """The scenario as this environment runs it (``controller``: with that law as its
+        adaptive term, for :class:`rcsmflc.gym.ControllerPolicy`)."""
+        return laws.load(self._ref, self._sets, controller, seed, self._robot)
+
+    @property
+    def episode(self) -> _Episode:
+        if self._ep is None:
+            raise RuntimeError("call reset() before step()")
+        return self._ep
+
+    @staticmethod
+    def _make_renderer(model):
+        import mujoco
+
+        try:
+            return mujoco.Renderer(model, 240, 320)
+        except Exception as exc:  # noqa: BLE001 - whatever the GL backend raises
+            raise RuntimeError(
+                f"render_mode='rgb_array' needs an OpenGL backend for MuJoCo and none works here "
+                f"(MUJOCO_GL={os.environ.get('MUJOCO_GL', '')!r}: {exc}); set MUJOCO_GL=egl or "
+                f"osmesa where one is installed, or use render_mode='rerun'") from None
+
+    # -- Gymnasium API --------------------------------------------------------------------
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        """Start an episode; ``seed`` seeds the noise and the rolling terrain as ``--seed``
+        does (None: the scenario's own seed first, then the last seed + 1)."""
+        super().reset(seed=seed)
+        if seed is not None:
+            if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+                raise ConfigError(f"seed: expected an integer >= 0, got {seed!r}")
+            self._seed = int(seed)
+        elif self._ep is not None:
+            self._seed += 1
+        scn = self.scenario(seed=self._seed)
+        if self._plant_seed != scn.seed:  # the terrain's roughness and profile are seeded
+            self._plant = build_plant(scn)
+            self._plant_seed = scn.seed
+            if self._renderer is not None:
+                self._renderer.close()
+                self._renderer = self._make_renderer(self._plant.model)
+        plant = self._plant
+        ep = self._ep = _Episode(scn, plant, self.action_mode, self.every,
+                                 self.render_mode == "rerun")
+        self.episode_id += 1
+        obs = plant.reset(scn.seed)
+        ep.y, ep.x = obs.y, obs.position_m
+        ep.x_end = float(plant.profile.total_length_m)
+        ep.v_target, ep.ramp_s = scn.speed.target_mps, scn.speed.ramp_s
+        ep.a_ramp = ep.v_target / ep.ramp_s
+        ep.max_steps = int(math.ceil(scn.rover_time_limit_s(ep.x_end) / plant.dt_s))
+        ep.pose_every = max(1, round(1.0 / (POSE_RATE_HZ * plant.dt_s)))
+        cap = min(ep.max_steps // ep.pose_every + 1, 1 << 16)
+        nb = plant.model.nbody
+        ep.pose_k = []
+        ep.pose_p = _Samples((7,), cap)
+        ep.body_p = _Samples((nb, 3), cap if ep.bodies else 1)
+        ep.body_q = _Samples((nb, 4), cap if ep.bodies else 1)
+        ep.h_next = 0 if ep.heading is not None else -1
+        ep.delta = 0.0
+        ep.last_action = 0.0
+        ep.de = Differentiator(self.period_s, scn.hybrid.derivative_filter_s)
+        ep.blend = [float(b) - plant.front_contact_m for b in plant.profile.blend_starts_m]
+        ep.names = segment_names(scn, plant)
+        ep.phase = 0
+        return self._observe(ep), self._info(ep)
+
+    def _observe(self, ep: _Episode) -> np.ndarray:
+        k = ep.k
+        t = k * ep.plant.dt_s
+        v_d, a_d = (ep.a_ramp * t, ep.a_ramp) if t < ep.ramp_s else (ep.v_target, 0.0)
+        e = ep.y - v_d
+        sat = ep.plant.speed_clipped if ep.total else ep.hyb.saturation
+        # the chassis pitch (nose up +) from the IMU's orientation: asin of R[2,0]
+        _, _, _, qw, qx, qy, qz = ep.plant.pose_view.tolist()
+        s_pitch = 2.0 * (qx * qz - qw * qy)
+        pitch = math.asin(-1.0 if s_pitch < -1.0 else 1.0 if s_pitch > 1.0 else s_pitch)
+        return np.array((e, ep.de(e), v_d, a_d, ep.last_action, pitch, sat))
+
+    def _info(self, ep: _Episode) -> dict:
+        x = ep.x
+        blend = ep.blend
+        i = ep.phase
+        while i + 1 < len(blend) and x >= blend[i + 1]:
+            i += 1
+        ep.phase = i
+        return {"grade": ep.plant.profile.grade_at(float(x)), "phase": ep.names[i],
+                "t_s": ep.k * ep.plant.dt_s, "x_m": x}
+
+    def _check_action(self, action) -> float:
+        if type(action) is np.ndarray and action.shape == (1,):  # the common case, fast
+            f = action.item()
+            if self._lo <= f <= self._hi:
+                return f
+        try:
+            a = np.asarray(action, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise ValueError(f"action: expected an array of shape (1,) in "
+                             f"{self.action_space}, got {action!r}") from None
+        if a.size != 1 or a.ndim > 1:
+            raise ValueError(f"action: expected shape (1,), got {a.shape}")
+        f = a.item()
+        box = self.action_space
+        if not f >= box.low.item(0) or not f <= box.high.item(0):
+            what = "NaN (never applied to the motors)" if f != f else f"{f!r} N"
+            raise ValueError(f"action: {what} is outside the action space [{box.low.item(0):g}, "
+                             f"{box.high.item(0):g}] N ({self.action_mode} force)")
+        return f
+
+    def step(self, action):
+        ep = self._ep
+        if ep is None or ep.done:
+            raise RuntimeError("call reset() before step(): " + (
+                "no episode yet" if ep is None else "the episode has ended"))
+        f = self._check_action(action)
+        wall0 = time.perf_counter()
+        if ep.advance is None:  # made at the first step: a ControllerPolicy binds after reset()
+            ep.advance = self._loop(ep)
+        abs_e, stop, end = ep.advance(f)
+        reward = -abs_e * ep.plant.dt_s - self.action_cost * abs(f - ep.last_action) * \
+            self.period_s
+        ep.last_action = f
+        ep.wall_s += time.perf_counter() - wall0
+        info = self._info(ep)
+        terminated = stop is not None
+        truncated = end and not terminated
+        if terminated or truncated:
+            ep.done = True
+            ep.result = finish(ep, stop)
+            info["summary"] = ep.summary = ep.result.summary
+            if stop is not None:
+                info["fault"] = str(stop)
+            if self._rrd is not None:
+                from ..views import recording
+
+                recording.write([ep.result], self._rrd)
+        return self._observe(ep), float(reward), terminated, truncated, info
+
+    def _loop(self, ep: _Episode):
+        """The episode's stepping loop as a closure over bound names (it runs once per
+        physics step): ``advance(f)`` applies action ``f`` for one control period and
+        returns the period's sum of |e| (true speed), the fault that stopped it or None,
+        and whether the scenario's end or time limit came."""
+        plant, hyb, slot, heading = ep.plant, ep.hyb, ep.slot, ep.heading
+        rec = ep.rec = Recorder(ep.inspect, ("f_pd_n", "f_rc_n", "x_m"))
+        if heading is not None:
+            ep.h_rec = Recorder(heading.adaptive, ("r_d", "d_pd_nm", "d_rc_nm", "lateral_m",
+                                                   "heading_rad", "step"))
+            ep.h_last = ep.h_rec.last_events
+        ctl, total, every = ep.inspect, ep.total, ep.every
+        add, snap, last_events = rec.rows.append, rec.snap, rec.last_events
+        dt, ramp_s, a_ramp, v_target = plant.dt_s, ep.ramp_s, ep.a_ramp, ep.v_target
+        x_end, max_steps, pose_every, bodies = ep.x_end, ep.max_steps, ep.pose_every, ep.bodies
+        update, pstep, pose_view = hyb.update, plant.step, plant.pose_view
+        add_k, add_pose = ep.pose_k.append, ep.pose_p.add
+        data = plant.data
+        pose_next = 0
+
+        def advance(f: float):
+            nonlocal last_events, pose_next
+            slot.value = f
+            k, y, x = ep.k, ep.y, ep.x
+            abs_e = 0.0
+            stop = None
+            end = False
+            try:
+                for _ in range(every):
+                    t = k * dt
+                    if t < ramp_s:
+                        v_d, a_d = a_ramp * t, a_ramp
+                    else:
+                        v_d, a_d = v_target, 0.0
+                    u = f if total else update(y, v_d, a_d)
+                    if k == ep.h_next:
+                        self._heading(ep, k, y)
+                    obs = pstep(u, ep.delta)
+                    if plant.speed_clipped:
+                        hyb.saturation = plant.speed_clipped
+                    y, x, y_true = obs.y, obs.position_m, obs.y_true
+                    if total:
+                        add((y, y_true, u, 0.0, u, x))
+                    else:
+                        add((y, y_true, u, hyb.f_pd_n, hyb.f_rc_n, x))
+                    if ctl.events != last_events:
+                        last_events = snap(k)
+                    if k == pose_next:
+                        pose_next += pose_every
+                        add_k(k)
+                        add_pose(pose_view)
+                        if bodies:
+                            ep.body_p.add(data.xpos)
+                            ep.body_q.add(data.xquat)
+                    abs_e += abs(y_true - v_d)
+                    k += 1
+                    if k >= max_steps or x >= x_end:
+                        end = True
+                        plant.check_state()
+                        break
+            except STOPS[1:] as exc:  # a plant fault (or a float error): the episode ends
+                stop = exc
+            ep.k, ep.y, ep.x = k, y, x
+            return abs_e, stop, end
+
+        return advance
+
+    @staticmethod
+    def _heading(ep: _Episode, k: int, y: float) -> None:
+        """The heading loop's sample at physics step ``k``, recorded as ``run_rover`` does."""
+        heading, plant = ep.heading, ep.plant
+        ep.h_next += ep.h_every
+        lat, psi, r = plant.lateral_m(), plant.heading_rad(), plant.yaw_rate_rad_s()
+        ep.delta = heading.update(lat, psi, r, y)
+        rate = heading.rate
+        ep.h_rec.rows.append((r, r, ep.delta, heading.r_d, rate.f_pd_n, rate.f_rc_n, lat, psi, k))
+        if heading.adaptive.events != ep.h_last:
+            ep.h_last = ep.h_rec.snap(len(ep.h_rec.rows) - 1)
+
+    def render(self):
+        """``"rgb_array"``: the scene now as an (H, W, 3) uint8 frame; ``"rerun"``: nothing
+        (the recording is written at each episode's end)."""
+        if self.render_mode != "rgb_array":
+            return None
+        self._renderer.update_scene(self.episode.plant.data)
+        return self._renderer.render()
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
