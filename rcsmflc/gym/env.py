@@ -26,10 +26,10 @@ from ..control.baselines import Differentiator
 from ..control.hybrid import Hybrid
 from ..plants.robot import RobotError
 from ..runs import laws
-from ..runs.rover_run import POSE_RATE_HZ, _Samples, build_heading, build_plant
+from ..runs.rover_run import POSE_RATE_HZ, _Samples, build_heading, build_plant, segment_names
 from ..runs.scenario import toml_literal
 from ..runs.trace import STOPS, Recorder
-from .finish import finish, segment_names
+from .finish import finish
 
 #: the observation's elements, in order (units in the names; docs/gym.md)
 OBSERVATION = ("error_mps", "error_rate_mps2", "setpoint_mps", "setpoint_rate_mps2",

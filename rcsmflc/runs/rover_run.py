@@ -145,6 +145,127 @@ def build_heading(scn: Scenario, plant: RoverPlant) -> tuple[HeadingLoop | None,
     return HeadingLoop(hp, adaptive, yaw_j, limit, dt_s), every
 
 
+def segment_names(scn: Scenario, plant: RoverPlant) -> list[str]:
+    """Each terrain segment's phase name: its own, else ``segment-<i>``."""
+    given = [s.name for s in scn.terrain.segments] if not scn.terrain.rolling else []
+    return [given[i] if i < len(given) and given[i] else f"segment-{i}"
+            for i in range(len(plant.profile.segments))]
+
+
+def terrain_phases(scn: Scenario, plant: RoverPlant, x) -> list[tuple[str, int, int, float]]:
+    """The run's phases ``(name, first, stop, grade)`` over the samples at positions ``x``:
+    a phase starts when the robot meets its segment's blend with its foremost contact, ahead
+    of the chassis origin."""
+    starts = terrain_phase_starts(x + plant.front_contact_m, plant.profile.blend_starts_m)
+    names, n = segment_names(scn, plant), len(x)
+    phases = []
+    for i, a_idx in enumerate(starts):
+        b_idx = starts[i + 1] if i + 1 < len(starts) else n
+        if b_idx > a_idx:
+            phases.append((names[i], a_idx, b_idx, plant.profile.segments[i][1]))
+    return phases
+
+
+def finish(scn: Scenario, plant: RoverPlant, hyb: Hybrid, ctl: Controller, rec: Recorder,
+           pose_k: list[int],
+           pose_p: _Samples, body_p: _Samples | None, body_q: _Samples | None,
+           heading: HeadingLoop | None, h_rec: Recorder | None, h_every: int, wall_s: float,
+           stop: BaseException | None, visuals=None, law_params: dict | None = None,
+           ) -> RunResult:
+    """A rover run's samples made into its :class:`RunResult`: the arrays derived from time,
+    the terrain phases, the summary (what ``--json`` prints).  Shared by :func:`run_rover` and
+    the Gymnasium environment (:mod:`rcsmflc.gym`), whose episode is a run stepped from
+    outside; ``ctl`` is the law whose inspection ``rec`` recorded, ``law_params`` its raw
+    parameters (default: the scenario's), ``stop`` what ended the run early, if anything
+    did."""
+    profile = plant.profile
+    dt = plant.dt_s
+    x_end = float(profile.total_length_m)
+    v_target, ramp_s = scn.speed.target_mps, scn.speed.ramp_s
+    a_ramp = v_target / ramp_s
+    cols = rec.columns_as_arrays()
+    grade_at = profile.grade_at
+    x = cols["x_m"]
+    u = cols["u"]
+    # Derived once here rather than appended per step: the set-point and the feedforward are
+    # functions of time, saturation is the hybrid's clip at the force limits.
+    t_s = np.arange(len(x)) * dt
+    v_d = np.where(t_s < ramp_s, a_ramp * t_s, v_target)
+    a_d = np.where(t_s < ramp_s, a_ramp, 0.0)
+    poses = pose_p.array()
+    roll, pitch = roll_pitch_from_quat(poses[:, 3:])
+    grade_pose = np.asarray(grade_at(poses[:, 0]))
+    extra = {
+        "x_m": x,
+        "grade": np.asarray(grade_at(x)),
+        "cross_grade": np.asarray(profile.cross_grade_at(x)),
+        "f_ff_n": hyb.m_eff_kg * a_d,
+        "saturated": np.abs(u) >= plant.u_max,
+        "pose_step": np.asarray(pose_k, dtype=np.int64), "pose": poses,
+    }
+    if body_p is not None:
+        extra["body_pos"] = body_p.array()
+        extra["body_quat"] = body_q.array()
+    extra["torque_nm"] = plant.wheel_torque_nm(u)
+    phases = terrain_phases(scn, plant, x)
+    n = len(x)
+    yaw_pose = heading_from_quat(poses[:, 3:])
+    # the straight line the heading loop holds, drawn 1 cm above the ground
+    line_x = np.linspace(0.0, x_end, max(2, int(x_end) + 1))
+    extra["line_xyz"] = np.column_stack([line_x, np.zeros_like(line_x),
+                                         profile.height_at(line_x) + 0.01])
+    extra["heading_pose_rad"] = yaw_pose
+    if h_rec is not None:
+        extra["heading"] = _heading_trace(h_rec, n, phases, dt * h_every)
+    trace = rec.trace([(nm, a, b) for nm, a, b, _ in phases], dt, v_d, extra, cols)
+    band = scn.metrics.band_abs if scn.metrics.band_abs is not None else (
+        scn.metrics.band_rel * v_target)
+    spans = [PhaseSpan(nm, a, b, band, {"grade": g}) for nm, a, b, g in phases]
+    e = trace.y_true - trace.y_d
+    after5 = trace.t_s >= 5.0
+    summary = summarize(
+        scn, ctl, trace, spans, dt, wall_s, discrete=False, plant_name="rover",
+        max_abs_roll_rad=float(np.max(np.abs(roll))) if len(roll) else 0.0,
+        max_abs_pitch_error_rad=float(np.max(np.abs(pitch - np.arctan(grade_pose))))
+        if len(pitch) else 0.0,
+        lateral_drift_m=float(np.max(np.abs(poses[:, 1]))) if len(poses) else 0.0,
+        rms_error_after_5s=rms(e[after5]),
+        saturated_fraction=float(np.mean(extra["saturated"])) if n else 0.0,
+        mass_kg=plant.nominal_mass_kg, reflected_inertia_kg=plant.reflected_inertia_kg,
+        payload_kg=plant.payload_kg, distance_m=float(x[-1]) if n else 0.0,
+        robot=scn.rover.robot, wheels=plant.wheel_names, wheel_radius_m=plant.wheel_radius_m,
+        front_contact_m=plant.front_contact_m,
+        **_resolved_gains(ctl, laws.params_of(scn) if law_params is None else law_params),
+    )
+    summary["held_nonfinite_measurements"] += hyb.held_nonfinite
+    summary["converged"] = bool(summary["converged"] and n and x[-1] >= x_end)
+    summary["max_abs_heading_error_rad"] = float(np.max(np.abs(yaw_pose))) if len(yaw_pose) \
+        else 0.0
+    summary["heading"] = {"controller": laws.heading_loop(scn).controller,
+                          **({} if heading is None else {
+                              "yaw_inertia_nm_s2": heading.rate.m_eff_kg,
+                              "max_torque_nm": heading.rate.u_max,
+                              "sample_period_s": dt * h_every,
+                              **_resolved_gains(heading.adaptive, laws.heading_params(scn))})}
+    pose_k = np.asarray(pose_k, dtype=np.int64)
+    for ph, (_, a_idx, b_idx, _) in zip(summary["phases"], phases):
+        sel = (pose_k >= a_idx) & (pose_k < b_idx)
+        ph["max_abs_heading_error_rad"] = float(np.max(np.abs(yaw_pose[sel]))) if sel.any() \
+            else None
+        ph["lateral_drift_m"] = float(np.max(np.abs(poses[sel, 1]))) if sel.any() else None
+    if stop is None and not (n and x[-1] >= x_end):
+        # the time limit came first: not a fault (exit 0), but said in the table, the JSON
+        # and the recording's events/stopped
+        summary["converged"] = False
+        summary["stopped"] = f"time limit at {x[-1] if n else 0.0:.1f} m of {x_end:.1f} m"
+    if stop is not None:
+        summary["converged"] = False
+        summary["stopped"] = stop_message(stop)
+        return RunResult(summary, trace, scn, summary["stopped"], model=plant.model,
+                         interrupted=isinstance(stop, KeyboardInterrupt), visuals=visuals)
+    return RunResult(summary, trace, scn, model=plant.model, visuals=visuals)
+
+
 def _heading_trace(h_rec: Recorder, n: int, phases, dt_s: float):
     """The heading loop's trace at its own samples (those of the first ``n`` physics
     steps), its phases at the same physics steps as the speed loop's."""
@@ -277,95 +398,6 @@ def run_rover(scn: Scenario, progress=None, *, partial: bool = False,
                 samples.n = min(samples.n, m)
     wall = time.perf_counter() - wall0
 
-    cols = rec.columns_as_arrays()
-    grade_at = profile.grade_at
-    x = cols["x_m"]
-    u = cols["u"]
-    # Derived once here rather than appended per step: the set-point and the feedforward are
-    # functions of time, saturation is the hybrid's clip at the force limits.
-    t_s = np.arange(len(x)) * dt
-    v_d = np.where(t_s < ramp_s, a_ramp * t_s, v_target)
-    a_d = np.where(t_s < ramp_s, a_ramp, 0.0)
-    poses = pose_p.array()
-    roll, pitch = roll_pitch_from_quat(poses[:, 3:])
-    grade_pose = np.asarray(grade_at(poses[:, 0]))
-    extra = {
-        "x_m": x,
-        "grade": np.asarray(grade_at(x)),
-        "cross_grade": np.asarray(profile.cross_grade_at(x)),
-        "f_ff_n": hyb.m_eff_kg * a_d,
-        "saturated": np.abs(u) >= plant.u_max,
-        "pose_step": np.asarray(pose_k, dtype=np.int64), "pose": poses,
-    }
-    if bodies:
-        extra["body_pos"] = body_p.array()
-        extra["body_quat"] = body_q.array()
-    extra["torque_nm"] = plant.wheel_torque_nm(u)
-    # the robot meets a grade with its foremost contact, ahead of the chassis origin
-    phase_defs = terrain_phase_starts(x + plant.front_contact_m, profile.blend_starts_m)
-    phases = []
-    n = len(x)
-    seg_names = [s.name for s in scn.terrain.segments] if not scn.terrain.rolling else []
-    grades = [g for _, g in profile.segments]
-    for i, a_idx in enumerate(phase_defs):
-        b_idx = phase_defs[i + 1] if i + 1 < len(phase_defs) else n
-        if b_idx <= a_idx:
-            continue
-        name = seg_names[i] if i < len(seg_names) and seg_names[i] else f"segment-{i}"
-        phases.append((name, a_idx, b_idx, grades[i]))
-    yaw_pose = heading_from_quat(poses[:, 3:])
-    # the straight line the heading loop holds, drawn 1 cm above the ground
-    line_x = np.linspace(0.0, x_end, max(2, int(x_end) + 1))
-    extra["line_xyz"] = np.column_stack([line_x, np.zeros_like(line_x),
-                                         profile.height_at(line_x) + 0.01])
-    extra["heading_pose_rad"] = yaw_pose
-    if h_rec is not None:
-        extra["heading"] = _heading_trace(h_rec, n, phases, dt * h_every)
-    trace = rec.trace([(nm, a, b) for nm, a, b, _ in phases], dt, v_d, extra, cols)
-    band = scn.metrics.band_abs if scn.metrics.band_abs is not None else (
-        scn.metrics.band_rel * v_target)
-    spans = [PhaseSpan(nm, a, b, band, {"grade": g}) for nm, a, b, g in phases]
-    e = trace.y_true - trace.y_d
-    after5 = trace.t_s >= 5.0
-    summary = summarize(
-        scn, ctl, trace, spans, dt, wall, discrete=False, plant_name="rover",
-        max_abs_roll_rad=float(np.max(np.abs(roll))) if len(roll) else 0.0,
-        max_abs_pitch_error_rad=float(np.max(np.abs(pitch - np.arctan(grade_pose))))
-        if len(pitch) else 0.0,
-        lateral_drift_m=float(np.max(np.abs(poses[:, 1]))) if len(poses) else 0.0,
-        rms_error_after_5s=rms(e[after5]),
-        saturated_fraction=float(np.mean(extra["saturated"])) if n else 0.0,
-        mass_kg=plant.nominal_mass_kg, reflected_inertia_kg=plant.reflected_inertia_kg,
-        payload_kg=plant.payload_kg, distance_m=float(x[-1]) if n else 0.0,
-        robot=scn.rover.robot, wheels=plant.wheel_names, wheel_radius_m=plant.wheel_radius_m,
-        front_contact_m=plant.front_contact_m,
-        **_resolved_gains(ctl, laws.params_of(scn)),
-    )
-    summary["held_nonfinite_measurements"] += hyb.held_nonfinite
-    summary["converged"] = bool(summary["converged"] and n and x[-1] >= x_end)
-    summary["max_abs_heading_error_rad"] = float(np.max(np.abs(yaw_pose))) if len(yaw_pose) \
-        else 0.0
-    summary["heading"] = {"controller": laws.heading_loop(scn).controller,
-                          **({} if heading is None else {
-                              "yaw_inertia_nm_s2": heading.rate.m_eff_kg,
-                              "max_torque_nm": heading.rate.u_max,
-                              "sample_period_s": dt * h_every,
-                              **_resolved_gains(heading.adaptive, laws.heading_params(scn))})}
-    pose_k = np.asarray(pose_k, dtype=np.int64)
-    for ph, (_, a_idx, b_idx, _) in zip(summary["phases"], phases):
-        sel = (pose_k >= a_idx) & (pose_k < b_idx)
-        ph["max_abs_heading_error_rad"] = float(np.max(np.abs(yaw_pose[sel]))) if sel.any() \
-            else None
-        ph["lateral_drift_m"] = float(np.max(np.abs(poses[sel, 1]))) if sel.any() else None
-    if stop is None and not (n and x[-1] >= x_end):
-        # the time limit came first: not a fault (exit 0), but said in the table, the JSON
-        # and the recording's events/stopped
-        summary["converged"] = False
-        summary["stopped"] = f"time limit at {x[-1] if n else 0.0:.1f} m of {x_end:.1f} m"
-    if stop is not None:
-        summary["converged"] = False
-        summary["stopped"] = stop_message(stop)
-        return RunResult(summary, trace, scn, summary["stopped"], model=plant.model,
-                         interrupted=isinstance(stop, KeyboardInterrupt), visuals=visuals)
-    return RunResult(summary, trace, scn, model=plant.model, visuals=visuals)
+    return finish(scn, plant, hyb, ctl, rec, pose_k, pose_p, body_p if bodies else None,
+                  body_q if bodies else None, heading, h_rec, h_every, wall, stop, visuals)
 
