@@ -45,6 +45,7 @@ ABLATIONS = {
     "interpolate off": ["controller.interpolate=false"],
     "anti_windup off": ["controller.anti_windup=false"],
     "ramp_drift off": ["controller.ramp_drift=0"],
+    "ramp_gain off (the per-event mean drift)": ["controller.ramp_gain=false"],
     "ramp_takeback off": ["controller.ramp_takeback=false"],
     "ramp_lag_id off": ["controller.ramp_lag_id=false"],
     "hold_lag_id off": ["controller.hold_lag_id=false"],
