@@ -91,14 +91,16 @@ def main(argv=None) -> int:
     for seed in range(args.seeds):
         by_seed.append([episode(env, p, seed) for p in policies])
         res = [SimpleNamespace(summary=s) for s in by_seed[-1]]
-        print(f"{scn.name}, seed {seed}")
-        print(format_compare(compare_data(scn, names, res, None)))
+        data = compare_data(scn, names, res, None)
+        data["seed"] = seed  # the episode's, not the scenario file's
+        print(format_compare(data))
         print()
     if args.seeds > 1:
         res = [SimpleNamespace(summary=mean_summary([row[j] for row in by_seed]))
                for j in range(len(names))]
-        print(f"{scn.name}, mean over seeds 0-{args.seeds - 1}")
-        print(format_compare(compare_data(scn, names, res, None)))
+        data = compare_data(scn, names, res, None)
+        data["seed"] = f"0-{args.seeds - 1} (mean)"
+        print(format_compare(data))
     return 0
 
 
