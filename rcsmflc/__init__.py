@@ -95,9 +95,8 @@ def run(scenario: str | Path, controller: str | None = None,
     rcsmflc.config.ConfigError
         Bad input, before anything runs (one line naming the field and what is allowed).
     """
-    from .runs import laws
-    from .runs.runner import run as run_scenario
-    from .runs.scenario import toml_literal
+    from .runs.runner import run as run_scenario  # it checks the law tables (runs.laws)
+    from .runs.scenario import load, toml_literal
 
     if isinstance(overrides, Mapping):
         sets = [f"{k}={toml_literal(v)}" for k, v in overrides.items()]
@@ -108,8 +107,8 @@ def run(scenario: str | Path, controller: str | None = None,
         from .views import targets
 
         path = targets.check_path(rrd)
-    scn = laws.load(str(scenario), sets, controller, seed,
-                    None if robot is None else os.path.abspath(robot))
+    scn = load(str(scenario), sets, controller, seed,
+               None if robot is None else os.path.abspath(robot))
     result = run_scenario(scn, bodies=path is not None)
     if path is not None:
         from .views import recording

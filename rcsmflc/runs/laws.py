@@ -15,6 +15,7 @@ from ..control import base as controllers
 from ..control.heading import HeadingParams
 from ..control.rc_params import RCParams
 from .scenario import DISCRETE_PLANTS, Scenario
+from .scenario import load as load_data
 
 #: the laws that read their parameters flat in the table
 RC_FAMILY = ("rcsmflc", "rcsmflc-faithful")
@@ -97,6 +98,4 @@ def _check_table(section: dict, table: str = "controller", name_key: str = "name
 def load(*args, **kwargs) -> Scenario:
     """:func:`rcsmflc.runs.scenario.load` with the law tables checked too (:func:`check`):
     for whoever validates a scenario before running it (the command line, a sweep's spec)."""
-    from .scenario import load as load_data
-
     return check(load_data(*args, **kwargs))

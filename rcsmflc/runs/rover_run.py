@@ -167,11 +167,10 @@ def terrain_phases(scn: Scenario, plant: RoverPlant, x) -> list[tuple[str, int, 
 
 
 def finish(scn: Scenario, plant: RoverPlant, hyb: Hybrid, ctl: Controller, rec: Recorder,
-           pose_k: list[int],
-           pose_p: _Samples, body_p: _Samples | None, body_q: _Samples | None,
-           heading: HeadingLoop | None, h_rec: Recorder | None, h_every: int, wall_s: float,
-           stop: BaseException | None, visuals=None, law_params: dict | None = None,
-           ) -> RunResult:
+           pose_k: list[int], pose_p: _Samples, body_p: _Samples | None,
+           body_q: _Samples | None, heading: HeadingLoop | None, h_rec: Recorder | None,
+           h_every: int, wall_s: float, stop: BaseException | None, visuals=None,
+           law_params: dict | None = None) -> RunResult:
     """A rover run's samples made into its :class:`RunResult`: the arrays derived from time,
     the terrain phases, the summary (what ``--json`` prints).  Shared by :func:`run_rover` and
     the Gymnasium environment (:mod:`rcsmflc.gym`), whose episode is a run stepped from
