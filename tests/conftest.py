@@ -28,6 +28,7 @@ from hypothesis import HealthCheck, Phase, settings
 from rerun.chunk import RrdReader
 
 from rcsmflc import cli as cli_module
+from rcsmflc.resources import ROOT
 from rcsmflc.control import base as controllers
 from rcsmflc.runs import scenario as scenarios
 
@@ -157,7 +158,10 @@ def refused(cli, tmp_path):
         lines = err.strip().splitlines()
         assert rc == 2, f"exit {rc}: {err.strip()}"
         assert out == "" and len(lines) == 1 and "Traceback" not in err, err
-        assert len(lines[0]) <= MAX_MESSAGE_CHARS, lines[0]
+        # The user's own path is theirs; the length bound is on what we add around it, so
+        # the check holds in a checkout of any depth.
+        short = lines[0].replace(str(ROOT), "<checkout>").replace(str(tmp_path), "<tmp>")
+        assert len(short) <= MAX_MESSAGE_CHARS, lines[0]
         for w in words:
             assert w in lines[0], f"{w!r} not in: {lines[0]}"
         assert not (tmp_path / "recordings").exists() and not list(tmp_path.rglob("*.rrd"))

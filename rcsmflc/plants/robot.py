@@ -652,7 +652,9 @@ class UrdfRobot:
             held = next((f"{a}=\"{v[:40]}\"" for a, v in el.attrib.items() if "${" in v or "$(" in v),
                         None)
             if str(el.tag).startswith(_XACRO_NS) or held is not None:
-                what = f"<xacro:{el.tag[len(_XACRO_NS):]}>" if held is None else f"<{el.tag} {held}>"
+                tag = (f"xacro:{el.tag[len(_XACRO_NS):]}" if str(el.tag).startswith(_XACRO_NS)
+                       else el.tag)
+                what = f"<{tag}>" if held is None else f"<{tag} {held}>"
                 self._fail(f"holds xacro ({what}): {XACRO_HINT}")
         if not root.get("name"):
             self._fail("<robot> has no name")
