@@ -71,7 +71,7 @@ def _build_wheel(tmp: Path) -> Path:
 
 @pytest.mark.slow
 def test_an_installed_wheel_runs_the_shipped_scenarios_and_robots_from_an_empty_folder(tmp_path):
-    """Installed from the wheel into a fresh venv, rcsmflc finds every shipped scenario, robot,
+    """Installed from the wheel (which carries the Apache-2.0 LICENSE) into a fresh venv, rcsmflc finds every shipped scenario, robot,
     mesh and rule base inside the installed package: `rcsmflc list` lists them and runs of the
     rover (MJCF, and a URDF with a package:// mesh), welding and the rule base succeed from an
     empty folder, writing only the recording asked for."""
@@ -83,6 +83,11 @@ def test_an_installed_wheel_runs_the_shipped_scenarios_and_robots_from_an_empty_
     expected = {f"rcsmflc/{f}" for f in _files(src / "rcsmflc")}
     expected |= {f"rcsmflc/_shipped/{d}/{f}" for d in ("scenarios", "models") for f in _files(src / d)}
     assert expected - names == set()
+    # the licence the metadata declares travels with the code (PEP 639's place, or the older one)
+    licences = [n for n in names if n.endswith("/LICENSE") and ".dist-info/" in n]
+    assert licences, sorted(n for n in names if ".dist-info/" in n)
+    with zipfile.ZipFile(wheel) as zf:
+        assert "Apache License" in zf.read(licences[0]).decode()
 
     venv = tmp_path / "fresh"
     _run([sys.executable, "-m", "venv", "--without-pip", venv], cwd=tmp_path)
