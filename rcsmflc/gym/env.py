@@ -26,9 +26,9 @@ from ..control.baselines import Differentiator
 from ..control.hybrid import Hybrid
 from ..plants.robot import RobotError
 from ..runs import laws
-from ..runs.rover_run import POSE_RATE_HZ, _Samples, build_heading, build_plant, segment_names
+from ..runs.rover_run import RoverLoop, build_heading, build_plant, segment_names
 from ..runs.scenario import toml_literal
-from ..runs.trace import STOPS, Recorder
+from ..runs.trace import STOPS
 from .finish import finish
 
 #: the observation's elements, in order (units in the names; docs/gym.md)
@@ -51,6 +51,21 @@ class _Action(Controller):
         return self.value
 
 
+class _Total:
+    """``action="total"``: the speed loop's output is the action itself (no PD, no
+    feedforward), recorded as the run's adaptive share (``f_rc_n``)."""
+
+    f_pd_n = 0.0
+
+    def __init__(self) -> None:
+        self.value = self.f_rc_n = 0.0
+        self.saturation = 0
+
+    def update(self, v: float, v_d: float, a_d: float) -> float:
+        self.f_rc_n = f = self.value
+        return f
+
+
 class _Episode:
     """The state of one episode: plant, loops, what is recorded, where the set-point is."""
 
@@ -63,7 +78,6 @@ class _Episode:
                           h.speed_filter_s)
         self.total = action == "total"
         self.heading, self.h_every = build_heading(scn, plant)
-        self.h_rec = None
         self.visuals = None
         if bodies:
             try:
@@ -73,13 +87,21 @@ class _Episode:
         #: whose inspection attributes are recorded (a ControllerPolicy's law, if one acts)
         self.inspect = self.slot
         self.controller_name = "gym"
-        self.rec = None
-        self.advance = None
+        #: the run's stepping loop (rcsmflc.runs.rover_run.RoverLoop), made at the first step:
+        #: a ControllerPolicy binds its law after reset()
+        self.loop = None
         self.k = 0
-        self.wall_s = 0.0
         self.done = False
         self.summary = None
         self.result = None
+
+    def start(self) -> RoverLoop:
+        """The episode's stepping loop, from the plant's state at reset."""
+        self.loop = RoverLoop(self.scn, self.plant, _Total() if self.total else self.hyb,
+                              self.inspect, self.heading, self.h_every, self.y, self.x,
+                              bodies=self.bodies)
+        self.act = self.loop.hyb if self.total else self.slot
+        return self.loop
 
 
 class RoverSpeedEnv(gym.Env):
@@ -218,19 +240,9 @@ class RoverSpeedEnv(gym.Env):
         self.episode_id += 1
         obs = plant.reset(scn.seed)
         ep.y, ep.x = obs.y, obs.position_m
-        ep.x_end = float(plant.profile.total_length_m)
-        ep.v_target, ep.ramp_s = scn.speed.target_mps, scn.speed.ramp_s
+        speed = scn.speed
+        ep.v_target, ep.ramp_s = speed.target_mps, speed.ramp_s
         ep.a_ramp = ep.v_target / ep.ramp_s
-        ep.max_steps = int(math.ceil(scn.rover_time_limit_s(ep.x_end) / plant.dt_s))
-        ep.pose_every = max(1, round(1.0 / (POSE_RATE_HZ * plant.dt_s)))
-        cap = min(ep.max_steps // ep.pose_every + 1, 1 << 16)
-        nb = plant.model.nbody
-        ep.pose_k = []
-        ep.pose_p = _Samples((7,), cap)
-        ep.body_p = _Samples((nb, 3), cap if ep.bodies else 1)
-        ep.body_q = _Samples((nb, 4), cap if ep.bodies else 1)
-        ep.h_next = 0 if ep.heading is not None else -1
-        ep.delta = 0.0
         ep.last_action = 0.0
         ep.de = Differentiator(self.period_s, scn.hybrid.derivative_filter_s)
         ep.blend = [float(b) - plant.front_contact_m for b in plant.profile.blend_starts_m]
@@ -287,13 +299,25 @@ class RoverSpeedEnv(gym.Env):
                 "no episode yet" if ep is None else "the episode has ended"))
         f = self._check_action(action)
         wall0 = time.perf_counter()
-        if ep.advance is None:  # made at the first step: a ControllerPolicy binds after reset()
-            ep.advance = self._loop(ep)
-        abs_e, stop, end = ep.advance(f)
+        loop = ep.loop if ep.loop is not None else ep.start()
+        ep.act.value = f
+        k0 = loop.k
+        stop = None
+        try:
+            end = loop.advance(self.every)
+        except STOPS[1:] as exc:  # a plant fault (or a float error): the episode ends
+            stop, end = exc, False
+        k = ep.k = loop.k
+        ep.y, ep.x = loop.y, loop.x
+        # the period's |e| (true speed), from the rows the loop recorded
+        rows, v_d = loop.rec.rows, loop.set_point
+        abs_e = 0.0
+        for i in range(k0, k):
+            abs_e += abs(rows[i][1] - v_d(i))
         reward = -abs_e * ep.plant.dt_s - self.action_cost * abs(f - ep.last_action) * \
             self.period_s
         ep.last_action = f
-        ep.wall_s += time.perf_counter() - wall0
+        loop.wall_s += time.perf_counter() - wall0
         info = self._info(ep)
         terminated = stop is not None
         truncated = end and not terminated
@@ -308,85 +332,6 @@ class RoverSpeedEnv(gym.Env):
 
                 recording.write([ep.result], self._rrd)
         return self._observe(ep), float(reward), terminated, truncated, info
-
-    def _loop(self, ep: _Episode):
-        """The episode's stepping loop as a closure over bound names (it runs once per
-        physics step): ``advance(f)`` applies action ``f`` for one control period and
-        returns the period's sum of |e| (true speed), the fault that stopped it or None,
-        and whether the scenario's end or time limit came."""
-        plant, hyb, slot, heading = ep.plant, ep.hyb, ep.slot, ep.heading
-        rec = ep.rec = Recorder(ep.inspect, ("f_pd_n", "f_rc_n", "x_m"))
-        if heading is not None:
-            ep.h_rec = Recorder(heading.adaptive, ("r_d", "d_pd_nm", "d_rc_nm", "lateral_m",
-                                                   "heading_rad", "step"))
-            ep.h_last = ep.h_rec.last_events
-        ctl, total, every = ep.inspect, ep.total, ep.every
-        add, snap, last_events = rec.rows.append, rec.snap, rec.last_events
-        dt, ramp_s, a_ramp, v_target = plant.dt_s, ep.ramp_s, ep.a_ramp, ep.v_target
-        x_end, max_steps, pose_every, bodies = ep.x_end, ep.max_steps, ep.pose_every, ep.bodies
-        update, pstep, pose_view = hyb.update, plant.step, plant.pose_view
-        add_k, add_pose = ep.pose_k.append, ep.pose_p.add
-        data = plant.data
-        pose_next = 0
-
-        def advance(f: float):
-            nonlocal last_events, pose_next
-            slot.value = f
-            k, y, x = ep.k, ep.y, ep.x
-            abs_e = 0.0
-            stop = None
-            end = False
-            try:
-                for _ in range(every):
-                    t = k * dt
-                    if t < ramp_s:
-                        v_d, a_d = a_ramp * t, a_ramp
-                    else:
-                        v_d, a_d = v_target, 0.0
-                    u = f if total else update(y, v_d, a_d)
-                    if k == ep.h_next:
-                        self._heading(ep, k, y)
-                    obs = pstep(u, ep.delta)
-                    if plant.speed_clipped:
-                        hyb.saturation = plant.speed_clipped
-                    y, x, y_true = obs.y, obs.position_m, obs.y_true
-                    if total:
-                        add((y, y_true, u, 0.0, u, x))
-                    else:
-                        add((y, y_true, u, hyb.f_pd_n, hyb.f_rc_n, x))
-                    if ctl.events != last_events:
-                        last_events = snap(k)
-                    if k == pose_next:
-                        pose_next += pose_every
-                        add_k(k)
-                        add_pose(pose_view)
-                        if bodies:
-                            ep.body_p.add(data.xpos)
-                            ep.body_q.add(data.xquat)
-                    abs_e += abs(y_true - v_d)
-                    k += 1
-                    if k >= max_steps or x >= x_end:
-                        end = True
-                        plant.check_state()
-                        break
-            except STOPS[1:] as exc:  # a plant fault (or a float error): the episode ends
-                stop = exc
-            ep.k, ep.y, ep.x = k, y, x
-            return abs_e, stop, end
-
-        return advance
-
-    @staticmethod
-    def _heading(ep: _Episode, k: int, y: float) -> None:
-        """The heading loop's sample at physics step ``k``, recorded as ``run_rover`` does."""
-        heading, plant = ep.heading, ep.plant
-        ep.h_next += ep.h_every
-        lat, psi, r = plant.lateral_m(), plant.heading_rad(), plant.yaw_rate_rad_s()
-        ep.delta = heading.update(lat, psi, r, y)
-        rate = heading.rate
-        ep.h_rec.rows.append((r, r, ep.delta, heading.r_d, rate.f_pd_n, rate.f_rc_n, lat, psi, k))
-        if heading.adaptive.events != ep.h_last:
-            ep.h_last = ep.h_rec.snap(len(ep.h_rec.rows) - 1)
 
     def render(self):
         """``"rgb_array"``: the scene now as an (H, W, 3) uint8 frame; ``"rerun"``: nothing

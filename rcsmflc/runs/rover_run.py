@@ -287,6 +287,168 @@ def _resolved_gains(ctl, raw: dict) -> dict:
     return {"pid": {"tuning": raw.get("tuning", "manual"), "kp": p.kp, "ki": p.ki, "kd": p.kd}}
 
 
+class RoverLoop:
+    """The rover's stepping loop, stepped from outside: :func:`run_rover` drives it to the end
+    in one :meth:`advance`, the Gymnasium environment (:mod:`rcsmflc.gym`) one control period
+    per step.  One physics step: the set-point, the speed law, the heading loop at its rate,
+    the plant, the trace's row (and the law's inspection when it acted), a pose at the pose
+    rate.
+
+    Parameters
+    ----------
+    scn, plant
+        The scenario and its plant, reset (``y``, ``x_m``: its first measurement).
+    hyb
+        The speed loop: a :class:`~rcsmflc.control.hybrid.Hybrid`, or anything with its
+        ``update(v, v_d, a_d)``, ``f_pd_n``, ``f_rc_n`` and ``saturation`` (the environment's
+        whole-force action).
+    inspect : Controller
+        The law whose inspection attributes the trace records (the hybrid's adaptive term).
+    heading, h_every
+        The heading loop and its period in physics steps (:func:`build_heading`).
+    bodies : bool
+        Every body's pose at the pose rate too (``body_p``, ``body_q``).
+    progress : callable, optional
+        Called with the share of the profile driven, once a simulated second.
+
+    After an :meth:`advance`, ``k`` is the number of steps taken, ``y`` and ``x`` the last
+    measurement, ``rec`` / ``h_rec`` the speed loop's and the heading loop's samples.
+    """
+
+    def __init__(self, scn: Scenario, plant: RoverPlant, hyb, inspect: Controller,
+                 heading: HeadingLoop | None, h_every: int, y: float, x_m: float, *,
+                 bodies: bool = False, progress=None) -> None:
+        self.plant, self.hyb, self.heading, self.h_every = plant, hyb, heading, h_every
+        self.bodies = bodies
+        dt = self.dt_s = plant.dt_s
+        self.x_end = float(plant.profile.total_length_m)
+        self.v_target, self.ramp_s = scn.speed.target_mps, scn.speed.ramp_s
+        self.a_ramp = self.v_target / self.ramp_s
+        self.max_steps = int(math.ceil(scn.rover_time_limit_s(self.x_end) / dt))
+        self.pose_every = max(1, round(1.0 / (POSE_RATE_HZ * dt)))
+        self.inspect = inspect
+        self.rec = Recorder(inspect, ("f_pd_n", "f_rc_n", "x_m"))
+        # the heading loop's samples: (r, r, D) as a law's (y, y_true, u), then its own columns
+        self.h_rec = None if heading is None else Recorder(
+            heading.adaptive, ("r_d", "d_pd_nm", "d_rc_nm", "lateral_m", "heading_rad", "step"))
+        self.pose_k: list[int] = []
+        cap = min(self.max_steps // self.pose_every + 1, 1 << 16)
+        nb = plant.model.nbody
+        self.pose_p = _Samples((7,), cap)
+        self.body_p = _Samples((nb, 3), cap if bodies else 1)
+        self.body_q = _Samples((nb, 4), cap if bodies else 1)
+        self.k = 0
+        self.y, self.x = y, x_m
+        self.wall_s = 0.0
+        self._advance = self._loop(inspect, progress)
+
+    def set_point(self, k: int) -> float:
+        """The desired speed at step ``k``, m/s (computed as the loop does)."""
+        t = k * self.dt_s
+        return self.a_ramp * t if t < self.ramp_s else self.v_target
+
+    def advance(self, steps: int) -> bool:
+        """Take up to ``steps`` physics steps; True once the run has ended (the chassis past
+        the profile's end, or the time limit).  A plant fault (or Ctrl-C) propagates, the
+        loop's state kept as of the last whole step."""
+        return self._advance(steps)
+
+    def _loop(self, ctl: Controller, progress):
+        """The stepping loop as a closure over bound names: it runs once per physics step."""
+        plant, hyb, heading, h_every, bodies = (self.plant, self.hyb, self.heading,
+                                                self.h_every, self.bodies)
+        dt, ramp_s, a_ramp, v_target = self.dt_s, self.ramp_s, self.a_ramp, self.v_target
+        x_end, max_steps, pose_every = self.x_end, self.max_steps, self.pose_every
+        rec, h_rec, pose_k = self.rec, self.h_rec, self.pose_k
+        add, snap = rec.rows.append, rec.snap
+        update, step, pose_view = hyb.update, plant.step, plant.pose_view
+        add_k, add_pose = pose_k.append, self.pose_p.add
+        add_body_p, add_body_q = self.body_p.add, self.body_q.add
+        xpos, xquat = plant.data.xpos, plant.data.xquat
+        if heading is not None:
+            h_ctl, rate, h_add, h_snap, h_rows = (heading.adaptive, heading.rate,
+                                                  h_rec.rows.append, h_rec.snap, h_rec.rows)
+            h_update, lateral, yaw, yaw_rate = (heading.update, plant.lateral_m,
+                                                plant.heading_rad, plant.yaw_rate_rad_s)
+        # what carries over from one advance to the next; the next steps at which the heading
+        # loop acts (-1: never) and a pose is sampled: one comparison per step each, no modulo
+        delta_c, h_next_c, pose_next_c = 0.0, 0 if heading is not None else -1, 0
+        last_c, h_last_c = rec.last_events, h_rec.last_events if h_rec is not None else 0
+
+        def advance(steps: int) -> bool:
+            nonlocal delta_c, h_next_c, pose_next_c, last_c, h_last_c
+            # in locals while stepping (the loop's reads are the fastest there)
+            k, y, x = self.k, self.y, self.x
+            delta, h_next, pose_next, last_events, h_last = (delta_c, h_next_c, pose_next_c,
+                                                             last_c, h_last_c)
+            stop = min(k + steps, max_steps)
+            try:
+                while k < stop and x < x_end:
+                    t = k * dt
+                    if t < ramp_s:
+                        u = update(y, a_ramp * t, a_ramp)
+                    else:
+                        u = update(y, v_target, 0.0)
+                    if k == h_next:
+                        h_next += h_every
+                        lat, psi, r = lateral(), yaw(), yaw_rate()
+                        delta = h_update(lat, psi, r, y)
+                        h_add((r, r, delta, heading.r_d, rate.f_pd_n, rate.f_rc_n, lat, psi, k))
+                        if h_ctl.events != h_last:
+                            h_last = h_snap(len(h_rows) - 1)
+                    obs = step(u, delta)
+                    if plant.speed_clipped:  # the heading loop's share left the speed loop less
+                        hyb.saturation = plant.speed_clipped
+                    y, x = obs.y, obs.position_m
+                    add((y, obs.y_true, u, hyb.f_pd_n, hyb.f_rc_n, x))
+                    if ctl.events != last_events:
+                        last_events = snap(k)
+                    if k == pose_next:
+                        pose_next += pose_every
+                        add_k(k)
+                        add_pose(pose_view)
+                        if bodies:  # only at the pose rate: the per-step path stays lean
+                            add_body_p(xpos)
+                            add_body_q(xquat)
+                        if progress is not None and len(pose_k) % PROGRESS_EVERY_POSES == 0:
+                            progress(x / x_end)
+                    k += 1
+                end = k >= max_steps or x >= x_end
+                if end:
+                    # the plant reads MuJoCo's warnings and the tilt every few steps: the
+                    # last ones too
+                    plant.check_state()
+                return end
+            finally:
+                self.k, self.y, self.x = k, y, x
+                delta_c, h_next_c, pose_next_c, last_c, h_last_c = (delta, h_next, pose_next,
+                                                                     last_events, h_last)
+
+        return advance
+
+    def trim(self) -> None:
+        """After a stop mid-step: the pose samples kept are those of steps in the trace."""
+        n = len(self.rec.rows)
+        pose_k = self.pose_k
+        while pose_k and pose_k[-1] >= n:
+            pose_k.pop()
+        # a Ctrl-C can land between the appends of one sample
+        samples = (self.pose_p, self.body_p, self.body_q) if self.bodies else (self.pose_p,)
+        m = min(len(pose_k), *(s.n for s in samples))
+        del pose_k[m:]
+        for s in samples:
+            s.n = min(s.n, m)
+
+    def finish(self, scn: Scenario, hyb: Hybrid, stop: BaseException | None, visuals=None,
+               law_params: dict | None = None) -> RunResult:
+        """The run's :class:`RunResult` (:func:`finish`); ``hyb`` is the speed loop's hybrid
+        law (its inertia and held samples are reported)."""
+        return finish(scn, self.plant, hyb, self.inspect, self.rec, self.pose_k, self.pose_p,
+                      self.body_p if self.bodies else None,
+                      self.body_q if self.bodies else None, self.heading, self.h_rec,
+                      self.h_every, self.wall_s, stop, visuals, law_params)
+
+
 def run_rover(scn: Scenario, progress=None, *, partial: bool = False,
               bodies: bool = False) -> RunResult:
     """Run a rover scenario once; see :func:`rcsmflc.runs.runner.run`.
@@ -305,98 +467,18 @@ def run_rover(scn: Scenario, progress=None, *, partial: bool = False,
             visuals = plant.visual_bodies()
         except RobotError as exc:
             raise ConfigError(str(exc)) from None
-    ctl = hyb.adaptive
-    profile = plant.profile
-    dt = plant.dt_s
-    x_end = float(profile.total_length_m)
-    v_target, ramp_s = scn.speed.target_mps, scn.speed.ramp_s
-    a_ramp = v_target / ramp_s
-    max_t = scn.rover_time_limit_s(x_end)
-    max_steps = int(math.ceil(max_t / dt))
-    pose_every = max(1, round(1.0 / (POSE_RATE_HZ * dt)))
-
-    rec = Recorder(ctl, ("f_pd_n", "f_rc_n", "x_m"))
-    pose_k = []
-    cap = min(max_steps // pose_every + 1, 1 << 16)
-    nb = plant.model.nbody
-    pose_p = _Samples((7,), cap)
-    body_p = _Samples((nb, 3), cap if bodies else 1)
-    body_q = _Samples((nb, 4), cap if bodies else 1)
-    xpos, xquat = plant.data.xpos, plant.data.xquat
-    stop = None
     obs = plant.reset(scn.seed)
-    y, x = obs.y, obs.position_m
-    update, step = hyb.update, plant.step
-    # the heading loop's samples: (r, r, D) as a law's (y, y_true, u), then its own columns
-    h_rec = h_add = h_ctl = None
-    h_last = 0
-    delta = 0.0
-    if heading is not None:
-        h_ctl, rate = heading.adaptive, heading.rate
-        h_rec = Recorder(h_ctl, ("r_d", "d_pd_nm", "d_rc_nm", "lateral_m", "heading_rad",
-                                  "step"))
-        h_add, h_last = h_rec.rows.append, h_rec.last_events
-        h_update, lateral, yaw, yaw_rate = (heading.update, plant.lateral_m, plant.heading_rad,
-                                            plant.yaw_rate_rad_s)
-    pose_view = plant.pose_view
-    # the next steps at which the heading loop acts (-1: never) and a pose is sampled: one
-    # comparison per step each, not a modulo
-    h_next = 0 if heading is not None else -1
-    pose_next = 0
-    # bound once: this loop runs once per physics step
-    add, last_events = rec.rows.append, rec.last_events
-    add_pose, add_body_p, add_body_q = pose_p.add, body_p.add, body_q.add
+    loop = RoverLoop(scn, plant, hyb, hyb.adaptive, heading, h_every, obs.y, obs.position_m,
+                     bodies=bodies, progress=progress)
+    stop = None
     wall0 = time.perf_counter()
-    k = 0
     with no_gc():
         try:
-            while k < max_steps and x < x_end:
-                t = k * dt
-                if t < ramp_s:
-                    u = update(y, a_ramp * t, a_ramp)
-                else:
-                    u = update(y, v_target, 0.0)
-                if k == h_next:
-                    h_next += h_every
-                    lat, psi, r = lateral(), yaw(), yaw_rate()
-                    delta = h_update(lat, psi, r, y)
-                    h_add((r, r, delta, heading.r_d, rate.f_pd_n, rate.f_rc_n, lat, psi, k))
-                    if h_ctl.events != h_last:
-                        h_last = h_rec.snap(len(h_rec.rows) - 1)
-                obs = step(u, delta)
-                if plant.speed_clipped:  # the heading loop's share left the speed loop less
-                    hyb.saturation = plant.speed_clipped
-                y, x = obs.y, obs.position_m
-                add((y, obs.y_true, u, hyb.f_pd_n, hyb.f_rc_n, x))
-                if ctl.events != last_events:
-                    last_events = rec.snap(k)
-                if k == pose_next:
-                    pose_next += pose_every
-                    pose_k.append(k)
-                    add_pose(pose_view)
-                    if bodies:  # only at the pose rate: the per-step path stays as lean as before
-                        add_body_p(xpos)
-                        add_body_q(xquat)
-                    if progress is not None and len(pose_k) % PROGRESS_EVERY_POSES == 0:
-                        progress(x / x_end)
-                k += 1
-            # the plant reads MuJoCo's warnings and the tilt every few steps: the last ones too
-            plant.check_state()
+            loop.advance(loop.max_steps)
         except STOPS as exc:
             if not partial:
                 raise
             stop = exc
-            n = len(rec.rows)
-            # a pose sample belongs to a step that made it into the trace
-            while pose_k and pose_k[-1] >= n:
-                pose_k.pop()
-            # a Ctrl-C can land between the appends of one sample
-            m = min(len(pose_k), pose_p.n, *((body_p.n, body_q.n) if bodies else ()))
-            del pose_k[m:]
-            for samples in (pose_p, body_p, body_q):
-                samples.n = min(samples.n, m)
-    wall = time.perf_counter() - wall0
-
-    return finish(scn, plant, hyb, ctl, rec, pose_k, pose_p, body_p if bodies else None,
-                  body_q if bodies else None, heading, h_rec, h_every, wall, stop, visuals)
-
+            loop.trim()
+    loop.wall_s = time.perf_counter() - wall0
+    return loop.finish(scn, hyb, stop, visuals)
