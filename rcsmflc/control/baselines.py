@@ -60,6 +60,9 @@ class PIDParams:
     or ``"critical-damping"`` (the rover only: the PI as the hybrid law's adaptive term with
     the gains of :meth:`critically_damped`, computed at run time from the robot's own m_eff
     and the scenario's ``hybrid.kp``; giving ``kp``, ``ki`` or ``kd`` as well is an error).
+    A rover scenario that gives neither gains nor ``tuning`` gets ``"critical-damping"``; on
+    the other plants the defaults below are placeholders, warned of when no gain is given
+    (:func:`rcsmflc.runs.laws.pid_defaults`).
     """
 
     kp: float = 0.05

@@ -10,8 +10,9 @@ the registry of :mod:`rcsmflc.control`, before a run is built: :func:`check` (ca
 
 from __future__ import annotations
 
-from ..config import ConfigError, build, show
+from ..config import ConfigError, build, show, warn
 from ..control import base as controllers
+from ..control.baselines import PIDParams
 from ..control.heading import HeadingParams
 from ..control.rc_params import RCParams
 from .scenario import DISCRETE_PLANTS, Scenario
@@ -36,8 +37,10 @@ def check(scn: Scenario) -> Scenario:
 
 
 def params_of(scn: Scenario, name: str | None = None) -> dict:
-    """Raw parameters of law ``name`` (default: the scenario's controller)."""
-    return law_params(scn.controller, name or scn.controller_name)
+    """Raw parameters of law ``name`` (default: the scenario's controller), a ``pid``'s with
+    its default tuning (:func:`pid_defaults`)."""
+    name = name or scn.controller_name
+    return _with_defaults(law_params(scn.controller, name), scn, name, where(name))
 
 
 def heading_loop(scn: Scenario) -> HeadingParams:
@@ -47,8 +50,63 @@ def heading_loop(scn: Scenario) -> HeadingParams:
 
 
 def heading_params(scn: Scenario) -> dict:
-    """Raw parameters of the heading loop's adaptive term."""
-    return law_params(scn.heading, heading_loop(scn).controller)
+    """Raw parameters of the heading loop's adaptive term, a ``pid``'s with its default
+    tuning (:func:`pid_defaults`)."""
+    name = heading_loop(scn).controller
+    return _with_defaults(law_params(scn.heading, name), scn, name, where(name, "heading"))
+
+
+#: the gains of a ``pid`` whose presence makes its tuning the user's own
+PID_GAINS = ("kp", "ki", "kd")
+
+
+def pid_defaults(raw: dict, plant: str, table: str) -> dict:
+    """A ``pid``'s raw parameters with the default tuning where the user chose none.
+
+    Without ``kp``, ``ki``, ``kd`` and ``tuning`` the rover's PI is critically damped from
+    the robot's own m_eff (``tuning = "critical-damping"``, as the shipped rover scenarios
+    set it; :meth:`rcsmflc.control.baselines.PIDParams.critically_damped`): the rule needs
+    nothing but the model, which every rover run has.  Gains given keep ``"manual"``.  On
+    a discrete plant (welding, lti) no rule of that kind exists: the gains stay the
+    placeholder defaults and one warning line says they are untuned and how to tune them,
+    as it does on the rover for ``tuning = "manual"`` without gains.  (Least IAE, the
+    shipped welding gains' rule, costs about 220 runs of the scenario, silently, per run and
+    per sweep task, and would re-tune the PI for every plant of a sweep: asked for with
+    ``python tools/tune_pi.py --scenario FILE``, its gains then written in the file.)
+
+    Parameters
+    ----------
+    raw : dict
+        The parameters as the scenario gives them (``[controller.pid]`` or
+        ``[heading.pid]``).
+    plant : str
+        The scenario's plant.
+    table : str
+        Where they are, for the warning (``controller.pid``).
+    """
+    if any(k in raw for k in PID_GAINS):
+        return raw
+    if plant == "rover" and "tuning" not in raw:
+        return {**raw, "tuning": "critical-damping"}
+    if raw.get("tuning", "manual") == "manual":
+        d = PIDParams()
+        warn(f"{table}: no gains given (kp, ki, kd), the PID runs untuned (kp {d.kp:g}, "
+             f"ki {d.ki:g}, kd {d.kd:g}); give them in [{table}]"
+             + (" or leave out tuning for critical damping" if plant == "rover" else
+                " (least-IAE gains on this scenario: python tools/tune_pi.py --scenario "
+                "FILE)"))
+    return raw
+
+
+def pid_untuned(params: dict) -> bool:
+    """Whether a ``pid``'s resolved raw parameters (:func:`params_of`) are the untuned
+    placeholder gains: no gain given and no tuning rule."""
+    return (not any(k in params for k in PID_GAINS)
+            and params.get("tuning", "manual") == "manual")
+
+
+def _with_defaults(raw: dict, scn: Scenario, name: str, table: str) -> dict:
+    return pid_defaults(raw, scn.plant, table) if name == "pid" else raw
 
 
 def law_params(section: dict, name: str) -> dict:
