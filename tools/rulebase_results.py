@@ -1,6 +1,6 @@
 """The extracted rule bases against the law they came from (issue 16): a Markdown section.
 
-    python tools/rulebase_results.py [--fits reached,all] [--seed N]
+    python tools/rulebase_results.py [--fits reached,all] [--seed N] [--prose]
 
 For each source scenario the RC-SMFLC runs it, ``rcsmflc extract`` forms the 7 x 7 rule base
 from the run (once per ``--fit``), and the rule base then drives the source scenario and the
@@ -16,6 +16,7 @@ from __future__ import annotations
 import argparse
 import sys
 import tempfile
+import textwrap
 from pathlib import Path
 
 from rcsmflc.control import rulebase
@@ -44,36 +45,78 @@ def _label(name: str, sets) -> str:
     return name + "".join(f" `{s}`" for s in sets)
 
 
-def section(fits: list[str], seed: int | None) -> str:
-    """The Markdown table (and the filled counts) for every case and fit."""
-    head = ("| base learnt on | fit | filled | driven on | phase | law settle s | base settle s "
-            "| law final \\|e\\| | base final \\|e\\| | law IAE | base IAE | law TV | base TV |")
-    lines = [head, "|" + "---|" * 13]
-    converged = []
+def measure(fits: list[str], seed: int | None) -> list[dict]:
+    """One record per (case, fit, driven-on scenario, phase): the law's and the base's phase
+    metrics, with the base's own output at e = edot = 0 and the law's mean u (F_RC on the
+    rover) over the phase's last second."""
+    records = []
     with tempfile.TemporaryDirectory() as tmp:
         for k, (learn, targets) in enumerate(CASES):
-            source = _label(*learn)
             learnt = run(scenarios.load(learn[0], learn[1], controller=LAW, seed=seed))
             for fit in fits:
                 rb = rulebase.extract(learnt, fit_from=fit, overrides=learn[1])
                 path = rulebase.write(rb, Path(tmp) / f"{k}-{fit}.toml")
                 for name, sets in targets:
-                    target = _label(name, sets)
                     law = learnt if (name, sets) == learn else run(
                         scenarios.load(name, sets, controller=LAW, seed=seed))
                     base = run(scenarios.load(name, [*sets, f"controller.rulebase.file={path}"],
                                               controller="rulebase", seed=seed))
-                    converged.append(f"{source} ({fit}) on {target}: "
-                                     f"{'yes' if base.summary['converged'] else 'no'}")
+                    t, u = law.trace.t_s, law.trace.u
                     for pl, pb in zip(law.summary["phases"], base.summary["phases"]):
-                        lines.append(
-                            f"| {source} | {fit} | {rb.filled_count}/49 | {target} | {pl['name']} | "
-                            f"{_fmt(pl['settling_time_s'])} | {_fmt(pb['settling_time_s'])} | "
-                            f"{_fmt(pl['final_abs_error'])} | {_fmt(pb['final_abs_error'])} | "
-                            f"{_fmt(pl['iae'])} | {_fmt(pb['iae'])} | {_fmt(pl['control_tv'])} | "
-                            f"{_fmt(pb['control_tv'])} |")
+                        last = (t >= pl["end_s"] - 1.0) & (t < pl["end_s"])
+                        records.append(dict(
+                            source=_label(*learn), learn=learn, fit=fit, rb=rb,
+                            target=_label(name, sets), driven=(name, sets), law=pl, base=pb,
+                            converged=base.summary["converged"],
+                            law_u_last_s=float(u[last].mean())))
+    return records
+
+
+def section(records: list[dict]) -> str:
+    """The Markdown table (and which bases converged) of :func:`measure`'s records."""
+    head = ("| base learnt on | fit | filled | driven on | phase | law settle s | base settle s "
+            "| law final \\|e\\| | base final \\|e\\| | law IAE | base IAE | law TV | base TV |")
+    lines = [head, "|" + "---|" * 13]
+    converged = {}
+    for r in records:
+        pl, pb = r["law"], r["base"]
+        converged[f"{r['source']} ({r['fit']}) on {r['target']}"] = r["converged"]
+        lines.append(
+            f"| {r['source']} | {r['fit']} | {r['rb'].filled_count}/49 | {r['target']} | "
+            f"{pl['name']} | {_fmt(pl['settling_time_s'])} | {_fmt(pb['settling_time_s'])} | "
+            f"{_fmt(pl['final_abs_error'])} | {_fmt(pb['final_abs_error'])} | "
+            f"{_fmt(pl['iae'])} | {_fmt(pb['iae'])} | {_fmt(pl['control_tv'])} | "
+            f"{_fmt(pb['control_tv'])} |")
     return "\n".join(lines) + "\n\nRule base converged (every phase settled): " + \
-        "; ".join(converged) + ".\n"
+        "; ".join(f"{k}: {'yes' if v else 'no'}" for k, v in converged.items()) + ".\n"
+
+
+def prose(records: list[dict]) -> str:
+    """docs/rulebases.md's "What it does", its figures from :func:`measure`'s records (the
+    default fit, ``reached``)."""
+    ours = [r for r in records if r["fit"] == "reached"]
+    weld = [r for r in ours if r["learn"] == ("welding-step", ())]
+    home = next(r for r in weld if r["driven"] == r["learn"])
+    hold = next(r for r in weld if r["driven"][0] == "welding-ramp-up" and r["law"]["name"] == "hold")
+    grades = [r for r in ours if r["learn"] == r["driven"] == ("rover-uphill", ())]
+    away = [r["base"]["final_abs_error"] for r in ours if r["learn"][0].startswith("rover")
+            and r["driven"] != r["learn"] and r["base"]["settling_time_s"] is None]
+    f_rc = ", ".join(f"{r['law_u_last_s']:.3g}" for r in grades[:-1]) + \
+        f" and {grades[-1]['law_u_last_s']:.3g} N"
+    text = (
+        "**What it does** ([results.md](results.md#rule-bases-extracted-from-runs-issue-16)): "
+        "the welding-step base drives welding-step to convergence (settled in "
+        f"{_fmt(home['base']['settling_time_s'])} s, final |e| "
+        f"{_fmt(home['base']['final_abs_error'], 2)} K/s); it has no integrator, so elsewhere it "
+        f"leaves the steady error its fixed u ≈ {_fmt(home['rb'].output(0.0, 0.0))} kW at "
+        f"e = ė = 0 gives ({_fmt(hold['base']['final_abs_error'])} K/s at the ramps' 80 K/s "
+        "hold).  On the rover the law holds e near 0 on every grade, so its F_RC at e ≈ 0 (the "
+        f"mean over each phase's last second of rover-uphill) is {f_rc}: rolling resistance on "
+        "the flat, and the grade's share on top of it.  One memoryless map cannot hold all "
+        f"three, and the bases leave {min(away):.2g}–{max(away):.2g} m/s on the grades they do "
+        "not match.")
+    return textwrap.fill(text, width=95, initial_indent="* ", subsequent_indent="  ",
+                         break_on_hyphens=False) + "\n"
 
 
 def _fits(text: str) -> list[str]:
@@ -91,8 +134,11 @@ def main(argv=None) -> int:
                     help="which samples to fit, comma-separated (default: reached,all)")
     ap.add_argument("--seed", type=int, default=None,
                     help="seed of every run (default: the scenarios' own)")
+    ap.add_argument("--prose", action="store_true",
+                    help="docs/rulebases.md's paragraph (its figures measured) instead of the table")
     args = ap.parse_args(argv)  # bad input: argparse's one line, exit 2
-    print(section(args.fits, args.seed))
+    records = measure(args.fits if not args.prose else ["reached"], args.seed)
+    print(prose(records) if args.prose else section(records), end="" if args.prose else "\n")
     return 0
 
 
