@@ -58,6 +58,6 @@ def test_every_generated_block_names_a_tool_of_the_checkout():
 @pytest.mark.parametrize("block", [b for b in ALL_BLOCKS if b.cheap],
                          ids=lambda b: f"{b.where} {b.command.split()[1]}")
 def test_a_quoted_figure_is_what_its_tool_prints_today(block):
-    """Rerun, the block's tool prints the same text with every number within 2 % (or 1e-5) of
+    """Rerun, the block's tool prints the same text with every number within 2 % (or 1e-4) of
     the one quoted: no figure in the docs has gone stale."""
     assert doc_blocks.differences(block.body, doc_blocks.output(block.command)) == []
