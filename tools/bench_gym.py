@@ -1,13 +1,20 @@
 """The cost of one rcsmflc/RoverSpeed-v0 step (through gym.make) against one step of
 ``rcsmflc run`` on the same scenario (issue 30's target: at most 1.3x).
 
-    python tools/bench_gym.py [--scenario rover-uphill] [--repeats 3]
+    python tools/bench_gym.py [--scenario rover-uphill] [--repeats 5] [--check]
 
-Two pairs, best of ``--repeats`` each: the zero action against a run with adaptive term
-``none``, and ControllerPolicy("rcsmflc") against a run of ``rcsmflc`` (the law's own cost in
-both).  A run's step is its summary's wall time over its steps (the loop alone); an env's
-step is the wall time of ``env.step(policy(obs))`` in a plain Python loop, episode end
-(the summary) included.
+Two pairs: the zero action against a run with adaptive term ``none``, and
+ControllerPolicy("rcsmflc") against a run of ``rcsmflc`` (the law's own cost in both).  An
+env's step is ``env.step(policy(obs))`` in a plain Python loop; a run's step is :class:`rcsmflc.runs.rover_run.RoverLoop`'s, the loop
+``rcsmflc run`` drives (with cyclic GC off, as ``run_rover`` has it).
+
+Both episodes are cut into chunks of ``--chunk`` physics steps, timed each (process time:
+the time this process ran, not the time other jobs took from it), the last chunk (the env's
+holds the episode's end, its summary) left out; over the
+``--repeats`` rounds (env and run alternating) each chunk's fastest time is kept and the
+sums compared: a chunk covers the same stretch of the same episode in both, and a slow spell
+of this shared machine (other jobs on its two cores) only lengthens the chunks it hits,
+which another round then runs faster.  ``--check`` exits 1 when a ratio is above 1.3.
 """
 
 from __future__ import annotations
@@ -22,40 +29,90 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-import rcsmflc  # noqa: E402
 import rcsmflc.gym as rg  # noqa: E402
+from rcsmflc.runs import laws  # noqa: E402
+from rcsmflc.runs.rover_run import RoverLoop, build_heading, build_hybrid, build_plant  # noqa: E402
+from rcsmflc.runs.trace import no_gc  # noqa: E402
+
+#: issue 30: an env step costs at most this many run steps
+RATIO_GOAL = 1.3
 
 
-def env_us(env, policy) -> float:
+def env_chunks(env, policy, chunk: int) -> list[float]:
+    """One episode's wall time per ``chunk`` env steps (the last chunk may be shorter)."""
     obs, _ = env.reset(seed=0)
-    n = 0
-    t0 = time.perf_counter()
-    while True:
-        obs, _, terminated, truncated, _ = env.step(policy(obs))
-        n += 1
-        if terminated or truncated:
-            return (time.perf_counter() - t0) / n * 1e6
+    out = []
+    clock = time.process_time
+    done = False
+    while not done:
+        t0 = clock()
+        for _ in range(chunk):
+            obs, _, terminated, truncated, _ = env.step(policy(obs))
+            if terminated or truncated:
+                done = True
+                break
+        out.append(clock() - t0)
+    return out
 
 
-def run_us(scenario: str, controller: str) -> float:
-    s = rcsmflc.run(scenario, controller=controller, seed=0).summary
-    return s["wall_time_s"] / s["steps"] * 1e6
+def run_chunks(scenario: str, controller: str, chunk: int) -> tuple[list[float], int]:
+    """The run's loop on the same episode, timed per ``chunk`` steps; and its steps."""
+    scn = laws.load(scenario, [], controller, 0)
+    plant = build_plant(scn)
+    hyb = build_hybrid(scn, plant)
+    heading, every = build_heading(scn, plant)
+    obs = plant.reset(scn.seed)
+    loop = RoverLoop(scn, plant, hyb, hyb.adaptive, heading, every, obs.y, obs.position_m)
+    out = []
+    clock = time.process_time
+    with no_gc():
+        end = False
+        while not end:
+            t0 = clock()
+            end = loop.advance(chunk)
+            out.append(clock() - t0)
+    return out, loop.k
+
+
+def compare(env, policy, scenario: str, controller: str, repeats: int, chunk: int) -> dict:
+    """us per step of env and run (sum of each chunk's fastest), and their ratio."""
+    env_best = run_best = None
+    for _ in range(repeats):
+        e = np.asarray(env_chunks(env, policy, chunk))
+        r, steps = run_chunks(scenario, controller, chunk)
+        r = np.asarray(r)
+        if len(e) != len(r):
+            raise SystemExit(f"the env's episode ({len(e)} chunks) is not the run's ({len(r)})")
+        env_best = e if env_best is None else np.minimum(env_best, e)
+        run_best = r if run_best is None else np.minimum(run_best, r)
+    # the last chunk left out of both: the env's holds the episode's end (the summary)
+    counted = (len(env_best) - 1) * chunk
+    e_us, r_us = env_best[:-1].sum() / counted * 1e6, run_best[:-1].sum() / counted * 1e6
+    return {"env_us": e_us, "run_us": r_us, "ratio": e_us / r_us, "steps": steps}
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scenario", default="rover-uphill")
-    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--chunk", type=int, default=500, help="physics steps per timed chunk")
+    ap.add_argument("--check", action="store_true", help=f"exit 1 above {RATIO_GOAL}x")
     args = ap.parse_args(argv)
     env = gym.make(rg.ENV_ID, scenario=args.scenario)
     zero = np.zeros(1)
-    print(f"{args.scenario}: us per physics step, best of {args.repeats}")
+    print(f"{args.scenario}: us per physics step, each {args.chunk}-step chunk's best of "
+          f"{args.repeats}")
+    worst = 0.0
     for label, policy, ctl in (("zero action / none", lambda _o: zero, "none"),
                                ("ControllerPolicy('rcsmflc') / rcsmflc",
                                 rg.ControllerPolicy("rcsmflc", env), "rcsmflc")):
-        e = min(env_us(env, policy) for _ in range(args.repeats))
-        r = min(run_us(args.scenario, ctl) for _ in range(args.repeats))
-        print(f"  {label:40s} env {e:6.1f}  run {r:6.1f}  ratio {e / r:.2f}x (target <= 1.3x)")
+        c = compare(env, policy, args.scenario, ctl, args.repeats, args.chunk)
+        worst = max(worst, c["ratio"])
+        print(f"  {label:40s} env {c['env_us']:6.2f}  run {c['run_us']:6.2f}  ratio "
+              f"{c['ratio']:.3f}x (goal <= {RATIO_GOAL}x)", flush=True)
+    if args.check and worst > RATIO_GOAL:
+        print(f"bench_gym: {worst:.3f}x is above the goal {RATIO_GOAL}x", file=sys.stderr)
+        return 1
     return 0
 
 

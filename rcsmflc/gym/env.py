@@ -50,6 +50,12 @@ class _Action(Controller):
     def _update(self, y, y_d, yd_rate, saturation):
         return self.value
 
+    def update(self, y: float, y_d: float, yd_rate: float = 0.0, saturation: int = 0) -> float:
+        # the base class's, without its guards: the hybrid calls it with finite readings only
+        # and the environment has checked the value against the action space (the limits)
+        self.u = u = self.value
+        return u
+
 
 class _Total:
     """``action="total"``: the speed loop's output is the action itself (no PD, no
@@ -101,6 +107,7 @@ class _Episode:
                               self.inspect, self.heading, self.h_every, self.y, self.x,
                               bodies=self.bodies)
         self.act = self.loop.hyb if self.total else self.slot
+        self.wall0 = time.perf_counter()
         return self.loop
 
 
@@ -243,34 +250,40 @@ class RoverSpeedEnv(gym.Env):
         speed = scn.speed
         ep.v_target, ep.ramp_s = speed.target_mps, speed.ramp_s
         ep.a_ramp = ep.v_target / ep.ramp_s
+        ep.dt_s = plant.dt_s
         ep.last_action = 0.0
         ep.de = Differentiator(self.period_s, scn.hybrid.derivative_filter_s)
         ep.blend = [float(b) - plant.front_contact_m for b in plant.profile.blend_starts_m]
         ep.names = segment_names(scn, plant)
         ep.phase = 0
-        return self._observe(ep), self._info(ep)
+        ep.grade_at, ep.pose_view = plant.profile.grade_at, plant.pose_view
+        return self._observe(ep)
 
-    def _observe(self, ep: _Episode) -> np.ndarray:
+    def _observe(self, ep: _Episode) -> tuple[np.ndarray, dict]:
+        """The observation and the info at the episode's present step (one call: it runs
+        once per step)."""
         k = ep.k
-        t = k * ep.plant.dt_s
-        v_d, a_d = (ep.a_ramp * t, ep.a_ramp) if t < ep.ramp_s else (ep.v_target, 0.0)
+        t = k * ep.dt_s
+        if t < ep.ramp_s:  # the set-point as the run's loop has it (RoverLoop.set_point)
+            a_d = ep.a_ramp
+            v_d = a_d * t
+        else:
+            v_d, a_d = ep.v_target, 0.0
+        ep.v_d = v_d  # the next step's first |e| is against it
         e = ep.y - v_d
         sat = ep.plant.speed_clipped if ep.total else ep.hyb.saturation
         # the chassis pitch (nose up +) from the IMU's orientation: asin of R[2,0]
-        _, _, _, qw, qx, qy, qz = ep.plant.pose_view.tolist()
+        _, _, _, qw, qx, qy, qz = ep.pose_view.tolist()
         s_pitch = 2.0 * (qx * qz - qw * qy)
         pitch = math.asin(-1.0 if s_pitch < -1.0 else 1.0 if s_pitch > 1.0 else s_pitch)
-        return np.array((e, ep.de(e), v_d, a_d, ep.last_action, pitch, sat))
-
-    def _info(self, ep: _Episode) -> dict:
         x = ep.x
         blend = ep.blend
         i = ep.phase
         while i + 1 < len(blend) and x >= blend[i + 1]:
             i += 1
         ep.phase = i
-        return {"grade": ep.plant.profile.grade_at(float(x)), "phase": ep.names[i],
-                "t_s": ep.k * ep.plant.dt_s, "x_m": x}
+        return (np.array((e, ep.de(e), v_d, a_d, ep.last_action, pitch, sat)),
+                {"grade": ep.grade_at(x), "phase": ep.names[i], "t_s": t, "x_m": x})
 
     def _check_action(self, action) -> float:
         if type(action) is np.ndarray and action.shape == (1,):  # the common case, fast
@@ -298,7 +311,6 @@ class RoverSpeedEnv(gym.Env):
             raise RuntimeError("call reset() before step(): " + (
                 "no episode yet" if ep is None else "the episode has ended"))
         f = self._check_action(action)
-        wall0 = time.perf_counter()
         loop = ep.loop if ep.loop is not None else ep.start()
         ep.act.value = f
         k0 = loop.k
@@ -309,19 +321,22 @@ class RoverSpeedEnv(gym.Env):
             stop, end = exc, False
         k = ep.k = loop.k
         ep.y, ep.x = loop.y, loop.x
-        # the period's |e| (true speed), from the rows the loop recorded
-        rows, v_d = loop.rec.rows, loop.set_point
+        # the period's |e| (true speed) from the rows the loop recorded; the first step's
+        # set-point is the last observation's
         abs_e = 0.0
-        for i in range(k0, k):
-            abs_e += abs(rows[i][1] - v_d(i))
-        reward = -abs_e * ep.plant.dt_s - self.action_cost * abs(f - ep.last_action) * \
-            self.period_s
+        if k > k0:
+            rows = loop.rec.rows
+            abs_e = abs(rows[k0][1] - ep.v_d)
+            for i in range(k0 + 1, k):
+                abs_e += abs(rows[i][1] - loop.set_point(i))
+        reward = -abs_e * ep.dt_s - self.action_cost * abs(f - ep.last_action) * self.period_s
         ep.last_action = f
-        loop.wall_s += time.perf_counter() - wall0
-        info = self._info(ep)
+        obs, info = self._observe(ep)
         terminated = stop is not None
-        truncated = end and not terminated
-        if terminated or truncated:
+        if terminated or end:
+            # the episode's wall time from its first step to its last (a clock read per step
+            # would cost a tenth of one here)
+            loop.wall_s = time.perf_counter() - ep.wall0
             ep.done = True
             ep.result = finish(ep, stop)
             info["summary"] = ep.summary = ep.result.summary
@@ -331,7 +346,7 @@ class RoverSpeedEnv(gym.Env):
                 from ..views import recording
 
                 recording.write([ep.result], self._rrd)
-        return self._observe(ep), float(reward), terminated, truncated, info
+        return obs, float(reward), terminated, end and not terminated, info
 
     def render(self):
         """``"rgb_array"``: the scene now as an (H, W, 3) uint8 frame; ``"rerun"``: nothing

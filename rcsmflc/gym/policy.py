@@ -62,6 +62,9 @@ class ControllerPolicy:
             raise RuntimeError("ControllerPolicy: bind(env) first (or give env=)")
         if self._episode != self._env.episode_id:
             self._build()
-        v_d = obs[_VD]
-        u = self._update(obs[_E] + v_d, v_d, 0.0, int(obs[_SAT]))
+        # as Python floats: numpy scalars would make every operation of the law several
+        # times dearer, and its state numpy scalars from then on
+        o = obs.tolist()
+        v_d = o[_VD]
+        u = self._update(o[_E] + v_d, v_d, 0.0, int(o[_SAT]))
         return np.array((u,))
