@@ -33,10 +33,18 @@ last second (its final error, whether it ends in the band) is on its own constan
     control events and crossings of e = 0 counted by the controller within the phase.
 
 The error is ``e = y_true - y_d``: metrics judge the true output, not the noisy measurement.
+
+Over many runs (a sweep's table and its plot, one definition for both): a run's settling is
+the slowest of its judged phases (:func:`judged_phases`: the rover's after its flat first,
+every other plant's all), ``inf`` if one never settles (:func:`run_settling`); the runs'
+median, 95th percentile and maximum rank every completed run, one that never settled as
+``+inf``, beside the count of those (:func:`settling_summary`); a run's IAE is summed over
+its judged phases (:func:`run_iae`).
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -141,3 +149,59 @@ def _rise_time(t: np.ndarray, y: np.ndarray, y0: float, y1: float) -> float | No
 def rms(x: np.ndarray) -> float:
     """Root mean square of ``x``."""
     return float(np.sqrt(np.mean(np.square(x)))) if len(x) else 0.0
+
+
+# -- a run's figures over many runs (a sweep's table and its plot) --------------------------------
+def judged_phases(result: dict) -> list[dict]:
+    """The phases a run is judged on over many runs: on the rover those after the first
+    (the flat ramp-up), every phase elsewhere.  ``result`` is a run's JSON summary."""
+    ph = result["phases"]
+    return ph[1:] if result.get("plant") == "rover" and len(ph) > 1 else ph
+
+
+def run_settling(result: dict) -> float:
+    """A run's settling time over its judged phases, s: the slowest; ``inf`` if one of
+    them never settles (:func:`judged_phases`)."""
+    ts = [p["settling_time_s"] for p in judged_phases(result)]
+    return math.inf if any(t is None for t in ts) else max(ts, default=0.0)
+
+
+def run_iae(result: dict) -> float:
+    """A run's IAE summed over its judged phases (units of e x s)."""
+    return sum(p["iae"] for p in judged_phases(result))
+
+
+def nearest_rank(values: list[float], q: float) -> float | None:
+    """Nearest-rank percentile ``q`` in [0, 1] (no interpolation: exact with infinities);
+    None for no values."""
+    if not values:
+        return None
+    v = sorted(values)
+    return v[max(0, math.ceil(q * len(v)) - 1)]
+
+
+def _finite(x: float | None) -> float | None:
+    return None if x is None or not math.isfinite(x) else x
+
+
+def settling_summary(settling_s: list[float]) -> dict:
+    """The settling figures of many runs, the one definition a sweep's table and its plot
+    both report.
+
+    Every completed run counts: one that never settled (:func:`run_settling` ``inf``) is
+    ranked as never settling, not dropped, so the median is the median of all runs (``None``
+    when it is a run that never settled: more than half of them did not), and so are the
+    95th percentile and the maximum (nearest rank); ``unsettled`` counts those runs.
+
+    Returns
+    -------
+    dict
+        ``{"settling_median_s", "settling_p95_s", "settling_max_s", "unsettled"}``: seconds
+        or None (no runs, or a run that never settled), and a count.
+    """
+    return {
+        "settling_median_s": _finite(nearest_rank(settling_s, 0.5)),
+        "settling_p95_s": _finite(nearest_rank(settling_s, 0.95)),
+        "settling_max_s": _finite(nearest_rank(settling_s, 1.0)),
+        "unsettled": sum(math.isinf(s) for s in settling_s),
+    }

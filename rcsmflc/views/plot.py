@@ -27,6 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from ..config import ConfigError
+from ..runs import metrics
 
 #: figure size, inches (width, height), and resolution of a PNG
 FIGSIZE_IN = (12.0, 9.0)
@@ -313,15 +314,11 @@ def read_sweep(path: str) -> list[dict]:
     return rows
 
 
-def _judged_phases(result: dict) -> list[dict]:
-    """The phases a sweep judges settling on: graded ones on the rover (all if none is)."""
-    graded = [p for p in result["phases"] if p.get("grade")]
-    return graded or result["phases"]
-
-
 def sweep_stats(rows: list[dict]) -> dict[str, dict]:
-    """Per controller (in order of appearance): runs, failed, converged, settling times
-    (the worst judged phase of each run; None: a phase never settled) and IAEs (summed)."""
+    """Per controller (in order of appearance): runs, failed, converged, each completed run's
+    settling time (:func:`rcsmflc.runs.metrics.run_settling`: ``inf`` for a run that never
+    settled) and IAE (:func:`~rcsmflc.runs.metrics.run_iae`), and the settling figures the
+    sweep's table reports (:func:`~rcsmflc.runs.metrics.settling_summary`)."""
     out: dict[str, dict] = {}
     for row in rows:
         st = out.setdefault(row["controller"], {"runs": 0, "failed": 0, "converged": 0,
@@ -332,11 +329,23 @@ def sweep_stats(rows: list[dict]) -> dict[str, dict]:
             continue
         res = row["result"]
         st["converged"] += bool(res["converged"])
-        settle = [p.get("settling_time_s") for p in _judged_phases(res)]
-        st["settling_s"].append(None if any(v is None for v in settle) or not settle
-                                else max(settle))
-        st["iae"].append(sum(float(p.get("iae", 0.0)) for p in res["phases"]))
+        st["settling_s"].append(metrics.run_settling(res))
+        st["iae"].append(metrics.run_iae(res))
+    for st in out.values():
+        st.update(metrics.settling_summary(st["settling_s"]))
     return out
+
+
+def _rank_box(values: list[float], never_y: float) -> dict:
+    """A box by nearest rank over every run (:func:`rcsmflc.runs.metrics.nearest_rank`; a
+    settling time of a run that never settled drawn at ``never_y``, the "not settled" row):
+    its median is the one the sweep's table reports."""
+    def at(q):
+        v = metrics.nearest_rank(values, q)
+        return never_y if v is None or math.isinf(v) else v
+
+    return {"med": at(0.5), "q1": at(0.25), "q3": at(0.75), "whislo": at(0.0),
+            "whishi": at(1.0), "fliers": []}
 
 
 def sweep_figure(plt, rows: list[dict], title: str = "sweep", figsize=FIGSIZE_IN):
@@ -349,27 +358,35 @@ def sweep_figure(plt, rows: list[dict], title: str = "sweep", figsize=FIGSIZE_IN
     pos = np.arange(1, len(names) + 1)
     top = 1.0
     for n in names:
-        settled = [v for v in stats[n]["settling_s"] if v is not None]
-        top = max([top] + settled)
+        top = max([top] + [v for v in stats[n]["settling_s"] if math.isfinite(v)])
     unsettled_y = top * 1.15
     for j, n in enumerate(names):
         st, c = stats[n], color(n, names)
-        settled = np.array([v for v in st["settling_s"] if v is not None], dtype=float)
-        never = sum(v is None for v in st["settling_s"])
+        settle = st["settling_s"]
+        settled = np.array([v for v in settle if math.isfinite(v)], dtype=float)
+        never = st["unsettled"]
+        if settle:
+            # the box ranks every run, one that never settled on the "not settled" row, so
+            # its median line is the sweep table's median (rcsmflc.runs.metrics)
+            ax_s.bxp([_rank_box(settle, unsettled_y)], positions=[pos[j]], widths=0.5,
+                     showfliers=False, medianprops={"color": c, "lw": 2})
+            med = st["settling_median_s"]
+            ax_s.annotate(f"median {'never' if med is None else f'{med:.3g} s'}",
+                          (pos[j], 0.0), xytext=(0, 3), textcoords="offset points",
+                          ha="center", va="bottom", fontsize=8, color=c)
         if len(settled):
-            ax_s.boxplot([settled], positions=[pos[j]], widths=0.5, showfliers=False,
-                         medianprops={"color": c, "lw": 2})
             ax_s.plot(pos[j] + rng.uniform(-0.18, 0.18, len(settled)), settled, "o", ms=3,
                       color=c, alpha=0.5)
         if never:
             ax_s.plot([pos[j]], [unsettled_y], "x", ms=8, color=c)
-            ax_s.annotate(f"{never} not settled", (pos[j], unsettled_y), xytext=(0, 6),
-                          textcoords="offset points", ha="center", fontsize=8, color=c)
+            ax_s.annotate(f"{never} of {len(settle)} not settled", (pos[j], unsettled_y),
+                          xytext=(0, 6), textcoords="offset points", ha="center", fontsize=8,
+                          color=c)
         iae = np.array(st["iae"], dtype=float)
         iae = iae[np.isfinite(iae)]
-        if len(iae):
-            ax_i.boxplot([iae], positions=[pos[j]], widths=0.5, showfliers=False,
-                         medianprops={"color": c, "lw": 2})
+        if len(iae):  # by rank too: its median line is the table's "IAE med"
+            ax_i.bxp([_rank_box(list(iae), math.inf)], positions=[pos[j]], widths=0.5,
+                     showfliers=False, medianprops={"color": c, "lw": 2})
             ax_i.plot(pos[j] + rng.uniform(-0.18, 0.18, len(iae)), iae, "o", ms=3, color=c,
                       alpha=0.5)
         frac = st["converged"] / st["runs"] if st["runs"] else 0.0
@@ -384,9 +401,10 @@ def sweep_figure(plt, rows: list[dict], title: str = "sweep", figsize=FIGSIZE_IN
         ax.set_xlabel("controller")
         ax.grid(True, axis="y", alpha=0.3)
     ax_s.set_ylim(0.0, unsettled_y * 1.12)
-    ax_s.set_ylabel("settling time, worst graded phase of a run (s)")
-    ax_s.set_title("settling time", fontsize=10)
-    ax_i.set_ylabel("IAE, summed over the phases (units of e · s)")
+    ax_s.set_ylabel("settling time, worst judged phase of a run (s)")
+    ax_s.set_title("settling time (box by rank over all runs, unsettled as never)",
+                   fontsize=10)
+    ax_i.set_ylabel("IAE, summed over the judged phases (units of e · s)")
     ax_i.set_title("IAE", fontsize=10)
     all_iae = [v for n in names for v in stats[n]["iae"] if v > 0 and math.isfinite(v)]
     if all_iae and max(all_iae) / min(all_iae) > 30:
