@@ -146,6 +146,16 @@ def _crossing_idx(trace) -> np.ndarray:
     return np.flatnonzero(np.diff(c) > 0) + 1 if len(c) > 1 else np.zeros(0, dtype=int)
 
 
+def wheel_damping_nms(model) -> float:
+    """The wheels' joint damping summed, N m s (the robot model's rolling loss: ``b v / r^2``
+    of force at speed v, as :meth:`rcsmflc.plants.rover.RoverPlant.rolling_loss_n` has it);
+    0 without a model.  The model's motors are the wheels' (one per wheel hinge)."""
+    if model is None:
+        return 0.0
+    dofs = model.jnt_dofadr[model.actuator_trnid[:, 0]]
+    return float(np.sum(model.dof_damping[dofs]))
+
+
 #: the rover's panels, in order: name -> height ratio
 ROVER_PANELS = {"speed": 3.0, "force": 3.0, "grade": 1.5, "universe": 3.0}
 
@@ -215,11 +225,16 @@ def _rover(axes: dict, results, names) -> None:
     m = s["mass_kg"] + s.get("payload_kg", 0.0)
     grade = np.asarray(first.trace.extra["grade"])
     if ax_f is not None:
-        ax_f.plot(first.trace.t_s, m * G * np.sin(np.arctan(grade)), color="k", ls="--", lw=1.2,
-                  zorder=5, label=f"m g sin θ (m = {m:g} kg): what the grade needs")
+        b_nms = wheel_damping_nms(first.model)
+        r_m = s["wheel_radius_m"]
+        v_d = np.asarray(first.trace.y_d, dtype=float)
+        need = m * G * np.sin(np.arctan(grade)) + b_nms * v_d / r_m ** 2
+        ax_f.plot(first.trace.t_s, need, color="k", ls="--", lw=1.2, zorder=5,
+                  label=f"m g sin θ + b v_d / r² (m = {m:g} kg, wheel damping b = {b_nms:g} "
+                        f"N m s, r = {r_m:g} m): what the grade and rolling resistance need")
         ax_f.set_ylabel("force (N)")
-        ax_f.set_title("the adaptive term F_RC and the force the grade needs", fontsize=10,
-                       loc="left")
+        ax_f.set_title("the adaptive term F_RC and the force the grade and the rolling "
+                       "resistance need", fontsize=10, loc="left")
     if ax_v is not None:
         ax_v.set_ylabel("speed (m/s)")
         ax_v.set_title("speed and its set-point", fontsize=10, loc="left")
