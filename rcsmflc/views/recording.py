@@ -41,7 +41,7 @@ Rover (``plant = "rover"``; forces in N, speeds in m/s)::
                                RC internals (HEADING_SERIES)
     world                      view coordinates (right-handed, z up), static
     world/terrain              the ground as one Mesh3D (from the compiled model's geoms)
-    world/rover/<body>         each robot body's world pose (Transform3D), >= 60 per sim s
+    world/rover/<body>         each robot body's world pose (Transform3D), 62.5 per sim s (see "Rate")
     world/rover/<body>/<geom>  the body's visible geoms (groups 0-2) in body coordinates; for
                                a URDF robot <body> is a link and <geom> one of its visuals
                                (Mesh3D from yourdfpy's trimesh scene: meshes and primitives)
@@ -75,15 +75,27 @@ Every plant::
     scenario/parameters        the scenario as data (TextDocument, markdown)
     results/metrics            the run's JSON summary as tables (TextDocument, markdown)
 
-Series marked "every step" have one row per sample.  The others are logged where their
-value changes only (the samples on either side of each change, and the two ends): the
-polyline through those rows is the per-step polyline and a latest-at query at any step
-gives that step's value, so nothing is lost, and the RC-SMFLC's state, which changes only
-at its events, costs a few hundred rows instead of one per physics step.  A series that is
+Series marked "every step" have one row per sample (at the full rate; see "Rate").  The
+others are logged where their value changes only (the samples on either side of each
+change, and the two ends): the polyline through those rows is the per-step polyline and a
+latest-at query at any step gives that step's value, so nothing is lost, and the
+RC-SMFLC's state, which changes only at its events, costs a few hundred rows instead of one
+per physics step.  A series that is
 NaN throughout (e.g. the universe of a law without one) is left out, and
 ``rc/bracket/crossings_*`` / ``events/crossings`` exist only if there was a crossing.
 
 An iterative-learning run (``ilc``) records its last trial.
+
+Rate
+----
+A long run's series and poses are logged at a bounded rate, so a recording's size grows with
+the run's simulated time, not with its step count: at most ``rate_hz`` rows per simulated
+second (:data:`DEFAULT_RATE_HZ`, or the scenario's ``recording.rate_hz``; 0 = every sample),
+or :data:`~rcsmflc.views.rerun_columns.FULL_ROWS` over the run if that is more.  A series
+that changes too often keeps its envelope (the smallest and largest sample of each bucket of
+``2 / rate_hz`` s), a change-point series that fits the rate its change points, the poses
+every j-th sample; events, crossings and phase markers are logged at their samples
+(:class:`~rcsmflc.views.rerun_columns.Timelines`, docs/recordings.md).
 
 Comparison recordings (``rcsmflc compare``)
 -------------------------------------------
@@ -130,6 +142,9 @@ from .rerun_columns import (
 )
 from .targets import APP_ID, Viewers
 
+#: rows per simulated second a series or a robot's pose sends at most, by default (the
+#: scenario's ``recording.rate_hz`` when it gives one; 0 = every sample)
+DEFAULT_RATE_HZ = 30.0
 #: lateral display offset between the robots of a rover comparison, m
 COMPARE_LANE_M = 0.8
 #: the 3-D view's eye and the point it looks at, in the chassis's frame, m: behind, to the
@@ -137,6 +152,13 @@ COMPARE_LANE_M = 0.8
 EYE_FROM_CHASSIS_M = [-3.5, -3.0, 1.6]
 LOOK_FROM_CHASSIS_M = [0.5, 0.0, 0.0]
 
+
+
+def rate_of(result: RunResult) -> float:
+    """The rate ``result``'s recording is written at: its scenario's ``recording.rate_hz``
+    if it sets one, else :data:`DEFAULT_RATE_HZ` (0: every sample)."""
+    rate = getattr(getattr(result.scenario, "recording", None), "rate_hz", None)
+    return DEFAULT_RATE_HZ if rate is None else float(rate)
 
 
 # -- what a plant's recording holds ------------------------------------------------------------
@@ -250,11 +272,14 @@ def _crossing_steps(crossings: np.ndarray) -> np.ndarray:
 
 
 def log_run(rec: rr.RecordingStream, result: RunResult, *, ctl: str | None = None,
-            color_index: int = 0, lane_m: float = 0.0, shared: bool = True) -> None:
+            color_index: int = 0, lane_m: float = 0.0, shared: bool = True,
+            rate_hz: float = 0.0) -> None:
     """Everything of one run; ``ctl`` adds the controller level of comparison paths.
 
     ``shared`` logs the controller-independent series (set-point, grade truth, terrain);
-    a comparison logs them with its first run only.
+    a comparison logs them with its first run only.  ``rate_hz`` bounds the rows per
+    simulated second of the series and the poses (0: every sample; see "Rate" in the
+    module docstring); events, crossings and phase markers are logged at their samples.
     """
     tr = result.trace
     plant = result.summary["plant"]
@@ -264,7 +289,7 @@ def log_run(rec: rr.RecordingStream, result: RunResult, *, ctl: str | None = Non
     values = _series_values(result)
     suffix = f"/{ctl}" if ctl else ""
     _, u_tag, _, u_unit = _units(plant)
-    index = Timelines(t, np.arange(n))
+    index = Timelines(t, np.arange(n), rate_hz)
     event_based = bool(n and (tr.events[-1] > 0 or tr.crossings[-1] > 0))
     for key, s in table.items():
         if key not in values or n == 0:
@@ -318,8 +343,8 @@ def log_run(rec: rr.RecordingStream, result: RunResult, *, ctl: str | None = Non
                         [f"run stopped: {stopped}"], level="ERROR" if result.error else "WARN")
 
     if plant == "rover" and result.model is not None:
-        log_rover_scene(rec, result, ctl, color_index, lane_m, shared)
-        log_heading(rec, result, ctl, color_index)
+        log_rover_scene(rec, result, ctl, color_index, lane_m, shared, rate_hz)
+        log_heading(rec, result, ctl, color_index, rate_hz)
 
 
 #: the heading loop's series (heading trace key -> series), beside the speed loop's
@@ -340,7 +365,7 @@ HEADING_SERIES = {
 
 
 def log_heading(rec: rr.RecordingStream, result: RunResult, ctl: str | None = None,
-                color_index: int = 0) -> None:
+                color_index: int = 0, rate_hz: float = 0.0) -> None:
     """The heading and the lateral offset (at the pose samples, with or without a heading
     loop), the heading loop's rate loop and RC internals under ``heading/``, and the straight
     line the loop holds (``world/line``)."""
@@ -348,7 +373,7 @@ def log_heading(rec: rr.RecordingStream, result: RunResult, ctl: str | None = No
     suffix = f"/{ctl}" if ctl else ""
     ks = tr.extra["pose_step"]
     dt = float(result.model.opt.timestep)
-    poses = Timelines(ks * dt, ks)
+    poses = Timelines(ks * dt, ks, rate_hz)
     for path, name, v in (("heading/heading_rad", "heading", tr.extra["heading_pose_rad"]),
                           ("heading/lateral_m", "lateral offset y", tr.extra["pose"][:, 1])):
         if ctl:
@@ -361,7 +386,7 @@ def log_heading(rec: rr.RecordingStream, result: RunResult, ctl: str | None = No
     h = tr.extra.get("heading")
     if h is None or len(h.t_s) == 0:
         return
-    index = Timelines(h.t_s, h.extra["step"])
+    index = Timelines(h.t_s, h.extra["step"], rate_hz)
     values = {"y": h.y, "y_d": h.y_d, "u": h.u, "d_pd_nm": h.extra["d_pd_nm"],
               "d_rc_nm": h.extra["d_rc_nm"], "universe_lo": h.universe_lo,
               "universe_hi": h.universe_hi, "delta": h.delta, "sigma": h.sigma, "mode": h.mode,
@@ -518,14 +543,16 @@ def _stream(name: str, recording_id: str) -> rr.RecordingStream:
     return rec
 
 
-def _log_all(rec: rr.RecordingStream, results: Sequence[RunResult], names: Sequence[str] | None):
+def _log_all(rec: rr.RecordingStream, results: Sequence[RunResult], names: Sequence[str] | None,
+             rate_hz: float = 0.0):
     compare = names is not None
     if compare:
         for i, (res, ctl) in enumerate(zip(results, names)):
             lane = (i - 0.5 * (len(results) - 1)) * COMPARE_LANE_M
-            log_run(rec, res, ctl=ctl, color_index=i, lane_m=lane, shared=(i == 0))
+            log_run(rec, res, ctl=ctl, color_index=i, lane_m=lane, shared=(i == 0),
+                    rate_hz=rate_hz)
     else:
-        log_run(rec, results[0])
+        log_run(rec, results[0], rate_hz=rate_hz)
     log_document(rec, "scenario/parameters", parameters_markdown(results[0], names))
     log_document(rec, "results/metrics", metrics_markdown([r.summary for r in results]))
     for item in results[0].attachments:
@@ -545,8 +572,11 @@ class LiveError(RuntimeError):
 
 
 def write(results: Sequence[RunResult], path: Path | None, viewers: Viewers | None = None,
-          names: Sequence[str] | None = None) -> Path | None:
+          names: Sequence[str] | None = None, rate_hz: float | None = None) -> Path | None:
     """Send one run (``names`` None) or a comparison to ``path`` and/or live viewers.
+
+    ``rate_hz`` bounds the rows per simulated second of every series and of the poses
+    (0: every sample); None (default): the first run's :func:`rate_of`.
 
     The file is written to a hidden temporary file beside ``path`` and renamed once Rerun
     has flushed and closed it; on any exception (Ctrl-C included) the temporary file is
@@ -576,14 +606,15 @@ def write(results: Sequence[RunResult], path: Path | None, viewers: Viewers | No
                    chassis=drawn[0][1] if drawn else "chassis",
                    extra_tabs=[item.view() for item in first.attachments])
     rid = str(uuid.uuid4())
+    rate = rate_of(first) if rate_hz is None else float(rate_hz)
     strict = rr.strict_mode()
     rr.set_strict_mode(True)
     try:
         if path is not None:
-            _write_file(path, title, rid, bp, results, names)
+            _write_file(path, title, rid, bp, results, names, rate)
         if viewers.any:
             try:
-                _send_live(viewers, title, rid, bp, results, names)
+                _send_live(viewers, title, rid, bp, results, names, rate)
             except KeyboardInterrupt:
                 raise LiveInterrupted from None
     finally:
@@ -591,7 +622,7 @@ def write(results: Sequence[RunResult], path: Path | None, viewers: Viewers | No
     return path
 
 
-def _write_file(path: Path, title, rid, bp, results, names) -> None:
+def _write_file(path: Path, title, rid, bp, results, names, rate_hz: float = 0.0) -> None:
     tmp = None
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
@@ -609,7 +640,7 @@ def _write_file(path: Path, title, rid, bp, results, names) -> None:
                 # keep that.  Sent after the data, its building would overlap Rerun's
                 # encoding, 4-5 ms (measured): not worth a layout that may not open.
                 _set_sinks(rec, rr.FileSink(tmp), bp, log)
-                _log_all(rec, results, names)
+                _log_all(rec, results, names, rate_hz)
                 _flush(rec, log)
                 rec.disconnect()  # closes the file: footer and manifest written
             except Exception as exc:  # an OS error or rejected data: said below, in one line
@@ -800,14 +831,14 @@ def _replace(tmp: str, path: Path) -> None:
 LIVE_TIMEOUT_S = 8.0
 
 
-def _send_live(viewers: Viewers, title, rid, bp, results, names) -> None:
+def _send_live(viewers: Viewers, title, rid, bp, results, names, rate_hz: float = 0.0) -> None:
     # A separate stream with the same recording id: a slow or missing viewer can neither
     # delay nor spoil the file, and --serve keeps its server after the file is closed.
     if viewers.serve:
         server = rr.GrpcServerSink(port=viewers.grpc_port)
         live = _stream(title, rid)
         live.set_sinks(server, default_blueprint=bp)
-        _log_all(live, results, names)
+        _log_all(live, results, names, rate_hz)
         try:
             rr.serve_web_viewer(web_port=viewers.web_port, open_browser=False,
                                 connect_to=server.uri)
@@ -815,10 +846,10 @@ def _send_live(viewers: Viewers, title, rid, bp, results, names) -> None:
             raise LiveError(f"--web-port: cannot serve on port {viewers.web_port}: {exc}") from None
         viewers.live = live  # the caller keeps it (and so the server) alive while serving
     if viewers.connect is not None:
-        _send_bounded(viewers.connect, title, rid, bp, results, names)
+        _send_bounded(viewers.connect, title, rid, bp, results, names, rate_hz)
 
 
-def _send_bounded(url: str, title, rid, bp, results, names) -> None:
+def _send_bounded(url: str, title, rid, bp, results, names, rate_hz: float = 0.0) -> None:
     """Send to the viewer at ``url`` within :data:`LIVE_TIMEOUT_S`, else warn and give up.
 
     A viewer that stops reading blocks Rerun's logging (its queue is bounded), and its
@@ -836,7 +867,7 @@ def _send_bounded(url: str, title, rid, bp, results, names) -> None:
         try:
             live = _stream(title, rid)
             live.set_sinks(rr.GrpcSink(url), default_blueprint=bp)
-            _log_all(live, results, names)
+            _log_all(live, results, names, rate_hz)
             live.flush(timeout_sec=LIVE_TIMEOUT_S)
             live.disconnect()
         except BaseException as exc:  # reported by the waiting thread

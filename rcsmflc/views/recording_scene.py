@@ -275,14 +275,18 @@ def log_path(rec: rr.RecordingStream, path: str, index: Timelines, xyz: np.ndarr
     rec.send_columns(path, indexes=index.at(ends), columns=rr.LineStrips3D.columns(strips=strips))
 
 
-def log_rover_scene(rec, result: RunResult, ctl, color_index, lane_m, shared) -> None:
+def log_rover_scene(rec, result: RunResult, ctl, color_index, lane_m, shared,
+                    rate_hz: float = 0.0) -> None:
+    """The terrain (``shared``), the robot's bodies at their poses and the path, the poses
+    at most ``rate_hz`` per simulated second (0: every pose sample)."""
     model = result.model
     tr = result.trace
     if shared:
         rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
         log_terrain(rec, model)
     ks = tr.extra["pose_step"]
-    poses = Timelines(ks * float(model.opt.timestep), ks)
+    # the poses at the recording's rate (every pose sample at rate 0)
+    poses, keep = Timelines(ks * float(model.opt.timestep), ks, rate_hz).thinned()
     base = f"world/rover/{ctl}" if ctl else "world/rover"
     tint = PALETTE[color_index % len(PALETTE)] if ctl else None
     offset = np.array([0.0, lane_m, 0.0])
@@ -293,8 +297,8 @@ def log_rover_scene(rec, result: RunResult, ctl, color_index, lane_m, shared) ->
                 log_body_geoms(rec, model, b, f"{base}/{name}", tint)
             else:  # compared, the chassis (the first body) takes the controller's colour
                 log_visual_meshes(rec, f"{base}/{name}", meshes, tint if i == 0 else None)
-            log_body_poses(rec, f"{base}/{name}", poses, bp[:, b] + offset, bq[:, b])
+            log_body_poses(rec, f"{base}/{name}", poses, bp[keep, b] + offset, bq[keep, b])
     pose = tr.extra["pose"]
     path_color = PALETTE[color_index % len(PALETTE)] if ctl else [214, 39, 40]
-    log_path(rec, f"world/path/{ctl}" if ctl else "world/path", poses, pose[:, :3] + offset,
-             path_color)
+    log_path(rec, f"world/path/{ctl}" if ctl else "world/path", poses,
+             pose[keep, :3] + offset, path_color)

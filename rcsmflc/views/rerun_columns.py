@@ -7,6 +7,8 @@ converted once.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pyarrow as pa
 import rerun as rr
@@ -58,19 +60,34 @@ class _Arrow:
         return self.array
 
 
+#: rows a series sends whatever the rate: a run this short is logged at every sample
+FULL_ROWS = 5000
+
+
 class Timelines:
-    """The ``sim_time`` and ``step`` index columns of a run's samples, converted once.
+    """The ``sim_time`` and ``step`` index columns of a run's samples, converted once, and
+    the rate they may be logged at.
 
     All the series of a run share them, and :meth:`at` picks the samples a change-point
     series keeps.  Rerun's ``rr.TimeColumn`` would convert its input again for every
     series: a fifth of the write, measured, for the same columns.
+
+    ``rate_hz`` (0: every sample) bounds the rows a series or a pose sends per simulated
+    second (:meth:`rows`, :meth:`thinned`), so that a recording's size grows with the run's
+    simulated time, not with its step count; samples that fit :data:`FULL_ROWS` rows are
+    all kept.
     """
 
-    def __init__(self, t_s: np.ndarray, steps: np.ndarray) -> None:
+    def __init__(self, t_s: np.ndarray, steps: np.ndarray, rate_hz: float = 0.0) -> None:
+        t_s = self._t = np.asarray(t_s, dtype=np.float64)
         # the conversion rr.TimeColumn(duration=seconds) does, once
-        self._ns = (np.asarray(t_s, dtype=np.float64) * 1e9).astype("timedelta64[ns]")
+        self._ns = (t_s * 1e9).astype("timedelta64[ns]")
         self._steps = np.asarray(steps, dtype=np.int64)
         self.all = self._columns(self._ns, self._steps)
+        self.rate_hz = float(rate_hz)
+        n = len(t_s)
+        #: mean spacing of the samples, s (they are evenly spaced: steps of one loop)
+        self.period_s = float(t_s[-1] - t_s[0]) / (n - 1) if n > 1 else 0.0
 
     def __len__(self) -> int:
         return len(self._steps)
@@ -78,6 +95,57 @@ class Timelines:
     def at(self, idx: np.ndarray) -> list[_Arrow]:
         """The index columns of the samples ``idx`` (positions into this run's samples)."""
         return self._columns(self._ns[idx], self._steps[idx])
+
+    def _per_row(self, rows_per_bucket: int) -> int:
+        """Samples per bucket that send ``rows_per_bucket`` rows within the rate (1: all).
+
+        A short run keeps every sample: the rate is at least :data:`FULL_ROWS` over the
+        run's span, so only a series longer than that is cut."""
+        n = len(self)
+        if self.rate_hz <= 0.0 or self.period_s <= 0.0 or n <= FULL_ROWS:
+            return 1
+        rate = max(self.rate_hz, FULL_ROWS / (self.period_s * (n - 1)))
+        return max(1, math.ceil(rows_per_bucket / (rate * self.period_s) - 1e-9))
+
+    def budget(self) -> int:
+        """Most rows a series of these samples sends: the rate times the run's span, and
+        both ends (every sample at rate 0)."""
+        n = len(self)
+        m = self._per_row(1)
+        return n if m == 1 else min(n, math.ceil(n / m) + 2)
+
+    def rows(self, values: np.ndarray) -> np.ndarray | None:
+        """The samples a series that changes too often for the rate keeps: in each bucket
+        of ``2 / rate_hz`` s its smallest and its largest sample (in time order), and both
+        ends; None when every sample fits the rate.
+
+        The envelope of the drawn line (every peak and trough of the bucket width) is the
+        per-step line's; what is lost is the order of the values inside a bucket.
+        """
+        n = len(values)
+        m = self._per_row(2)
+        if m <= 2 or n <= m:
+            return None
+        nb = n // m
+        body = values[: nb * m].reshape(nb, m)
+        base = np.arange(nb) * m
+        parts = [base + np.argmin(body, axis=1), base + np.argmax(body, axis=1), [0, n - 1]]
+        if nb * m < n:  # the partial bucket at the end
+            tail = values[nb * m:]
+            parts.append([nb * m + int(np.argmin(tail)), nb * m + int(np.argmax(tail))])
+        return np.unique(np.concatenate(parts).astype(np.int64))
+
+    def thinned(self) -> tuple[Timelines, np.ndarray]:
+        """These samples cut to the rate (every j-th, the last kept) for what cannot be
+        enveloped (poses), and the positions kept; ``(self, all)`` when they fit."""
+        n = len(self)
+        j = self._per_row(1)
+        if j == 1:
+            return self, np.arange(n)
+        idx = np.arange(0, n, j)
+        if idx[-1] != n - 1:
+            idx = np.append(idx, n - 1)
+        return Timelines(self._t[idx], self._steps[idx]), idx
 
     @staticmethod
     def _columns(ns: np.ndarray, steps: np.ndarray) -> list[_Arrow]:
@@ -120,19 +188,26 @@ def log_series_style(rec: rr.RecordingStream, path: str, name: str, color,
 
 def log_scalar_series(rec: rr.RecordingStream, path: str, index: Timelines,
                       values: np.ndarray, dense: bool = False) -> int:
-    """One series as one column batch: every sample (``dense``), or its change points only.
+    """One series as one column batch: every sample (``dense``), or its change points only,
+    within the rate of ``index`` (:meth:`Timelines.rows`).
 
-    ``index`` holds the run's timelines of every sample.  Returns the number of rows sent.
+    A change-point series whose changes fit the rate keeps them exactly (the RC-SMFLC's
+    state, the saturation flag); one that changes more often (forces, torque), and a dense
+    one, keep their envelope at the rate.  ``index`` holds the run's timelines of every
+    sample.  Returns the number of rows sent.
     """
     values = np.asarray(values, dtype=np.float64)
-    if dense:
+    idx = None
+    if not dense:
+        idx = change_points(values)
+        if len(idx) == len(values):  # changes every sample (forces, torque): nothing to drop
+            idx = None
+    if idx is None or len(idx) > index.budget():
+        idx = index.rows(values)
+    if idx is None:
         indexes = index.all
     else:
-        idx = change_points(values)
-        if len(idx) < len(values):
-            indexes, values = index.at(idx), values[idx]
-        else:  # changes every sample (forces, torque): nothing to drop
-            indexes = index.all
+        indexes, values = index.at(idx), values[idx]
     rec.send_columns(path, indexes=indexes, columns=[scalar_column(values)])
     return len(values)
 
