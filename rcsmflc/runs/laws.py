@@ -98,6 +98,18 @@ def pid_defaults(raw: dict, plant: str, table: str) -> dict:
     return raw
 
 
+def pid_tuned(scn: Scenario, table: str = "controller") -> bool:
+    """Whether ``scn``'s ``pid`` (of ``[controller]``, or ``table = "heading"``) runs tuned
+    gains: given ones, or on the rover the critical-damping rule (:func:`pid_defaults`);
+    False for the untuned placeholders.  Prints nothing (``compare`` and ``plot`` ask it
+    for the controllers they run by default: both run the same PID, or neither does)."""
+    section = scn.controller if table == "controller" else scn.heading
+    raw = law_params(section, "pid")
+    if any(k in raw for k in PID_GAINS):
+        return True
+    return scn.plant == "rover" and raw.get("tuning") != "manual"
+
+
 def pid_untuned(params: dict) -> bool:
     """Whether a ``pid``'s resolved raw parameters (:func:`params_of`) are the untuned
     placeholder gains: no gain given and no tuning rule."""

@@ -99,11 +99,17 @@ def matplotlib_pyplot():
     return plt
 
 
-def controller_names(text: str | None) -> list[str]:
+def controller_names(text: str | None, scn=None) -> list[str]:
+    """The controllers drawn: ``--controllers`` as given, else :data:`DEFAULT_CONTROLLERS`,
+    the PID only where it is tuned on ``scn`` (:func:`rcsmflc.runs.laws.pid_tuned`: gains
+    given, or the rover's critical damping), as ``compare`` runs it; ``scn`` None: all of
+    them."""
     from ..control import base as controllers
+    from ..runs import laws
 
     if text is None:
-        return [n for n in DEFAULT_CONTROLLERS if n in controllers.names()]
+        return [n for n in DEFAULT_CONTROLLERS if n in controllers.names()
+                and (n != "pid" or scn is None or laws.pid_tuned(scn))]
     return controllers.parse_list(text)
 
 

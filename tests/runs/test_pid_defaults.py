@@ -120,3 +120,28 @@ def test_pid_untuned_reads_the_resolved_parameters(scenario_file):
     assert not laws.pid_untuned(laws.params_of(scenarios.load(scenario_file(ROVER_FILE)),
                                                "pid"))
     assert not laws.pid_untuned(laws.params_of(scenarios.load("welding-step"), "pid"))
+
+
+def test_pid_tuned_says_where_the_defaults_run_a_tuned_pid(scenario_file, capsys):
+    """pid_tuned (what compare and plot ask for their default controllers): true for the
+    rover file's default and for welding-step's gains, false for the lti file without gains
+    and for a rover pid set to tuning = "manual" without gains; it prints nothing."""
+    rover = scenarios.load(scenario_file(ROVER_FILE))
+    capsys.readouterr()
+    assert laws.pid_tuned(rover)
+    assert laws.pid_tuned(scenarios.load("welding-step"))
+    assert not laws.pid_tuned(scenarios.load(scenario_file(LTI_FILE)))
+    assert not laws.pid_tuned(scenarios.load(scenario_file(ROVER_FILE),
+                                             ["controller.pid.tuning=manual"]))
+    assert capsys.readouterr().err == ""
+
+
+def test_plot_draws_the_pid_where_it_is_tuned(scenario_file):
+    """plot's default controllers: rcsmflc and pid on the rover file (tuned by default), and
+    on the lti file without gains rcsmflc alone (no untuned PID by default)."""
+    plot = pytest.importorskip("rcsmflc.views.plot")
+    assert plot.controller_names(None, scenarios.load(scenario_file(ROVER_FILE))) == \
+        ["rcsmflc", "pid"]
+    assert plot.controller_names(None, scenarios.load(scenario_file(LTI_FILE))) == ["rcsmflc"]
+    assert plot.controller_names("rcsmflc,pid", scenarios.load(scenario_file(LTI_FILE))) == \
+        ["rcsmflc", "pid"]
