@@ -4,6 +4,7 @@ docs' TOML is TOML."""
 from __future__ import annotations
 
 import importlib.util
+import re
 import shlex
 import sys
 import tomllib
@@ -61,3 +62,20 @@ def test_a_quoted_figure_is_what_its_tool_prints_today(block):
     """Rerun, the block's tool prints the same text with every number within 2 % (or 1e-4) of
     the one quoted: no figure in the docs has gone stale."""
     assert doc_blocks.differences(block.body, doc_blocks.output(block.command)) == []
+
+
+def _results_section(text: str) -> str:
+    start = text.index("\n## Results\n")
+    end = text.index("\n## ", start + 1)
+    return text[start:end]
+
+
+def test_every_decimal_figure_of_the_readmes_results_is_one_docs_results_md_holds():
+    """README's Results quote docs/results.md, whose tables its tools print: a decimal figure
+    (17.2, 0.96, 1.8e-6, ...) the README gives that results.md does not hold has gone stale."""
+    readme = _results_section((ROOT / "README.md").read_text(encoding="utf-8"))
+    results = (ROOT / "docs" / "results.md").read_text(encoding="utf-8")
+    held = {float(n) for n in re.findall(r"\d+\.\d+(?:e-?\d+)?", results)}
+    quoted = {float(n) for n in re.findall(r"\d+\.\d+(?:e-?\d+)?", readme)}
+    assert quoted, "no figures found in README's Results"
+    assert sorted(quoted - held) == []

@@ -40,7 +40,8 @@ RTOL = 0.02
 #: differ in its leading digit on another CPU), while every figure a reader compares is >= 1e-3
 ATOL = 1e-4
 #: the tools whose blocks take seconds, not minutes: the suite reruns these
-CHEAP = ("tools/robots_table.py", "tools/rulebase_results.py")
+CHEAP = ("tools/robots_table.py", "tools/rulebase_results.py", "tools/results_table.py",
+         "tools/against_pi.py --part gap")
 
 _NUMBER = re.compile(r"[-+−]?(?:\d+\.\d*|\.\d+|\d+)(?:[eE][-+]?\d+)?")
 

@@ -4,7 +4,8 @@
 
 Each row is one controller; per phase it shows the settling time (s, "-" = never inside the
 band at the end), the final |e|, the max |e| and the control total variation per second over
-the phase's last 5 s.  A run that fails (plant fault) is shown with its message.  The
+the phase's last 5 s; a rover row adds the RMS error after 5 s, the largest roll, lateral drift
+and heading error over the run.  A run that fails (plant fault) is shown with its message.  The
 figures are those of ``rcsmflc run SCENARIO --controller NAME --json``; nothing is tuned
 per row.
 """
@@ -44,7 +45,7 @@ def table(name: str, names: list[str], overrides: list[str]) -> str:
             for p in s["phases"]:
                 cols += [f"{p['name']} settle s", "final abs e", "max abs e", "TV/s last 5 s"]
             if s["plant"] == "rover":
-                cols += ["RMS e after 5 s", "max roll rad", "drift m"]
+                cols += ["RMS e after 5 s", "max roll rad", "drift m", "heading rad"]
             header = "| " + " | ".join(cols) + " |\n|" + "---|" * len(cols)
         row = [ctl]
         for p in s["phases"]:
@@ -52,7 +53,7 @@ def table(name: str, names: list[str], overrides: list[str]) -> str:
                     _fmt(p["max_abs_error"]), _fmt(p["control_tv_per_s_last5"])]
         if s["plant"] == "rover":
             row += [_fmt(s["rms_error_after_5s"]), _fmt(s["max_abs_roll_rad"]),
-                    _fmt(s["lateral_drift_m"])]
+                    _fmt(s["lateral_drift_m"]), _fmt(s["max_abs_heading_error_rad"])]
         lines.append("| " + " | ".join(row) + " |")
     return f"### {name}\n\n{header or ''}\n" + "\n".join(lines) + "\n"
 
