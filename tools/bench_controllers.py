@@ -53,7 +53,9 @@ What is measured
 
 How
 ---
-Each figure is the median over 20 blocks of (``time.perf_counter_ns`` over the block) /
+Each figure is the median over 20 blocks of (``time.process_time_ns`` over the block: the
+time this process ran, so another job on the machine's cores does not lengthen a long
+block more than a short one) /
 calls in the block (2000 calls for our code, 500 for simpful, 100 for scikit-fuzzy), after
 one untimed warm-up block, with the garbage collector off while timing.  The blocks of all
 workloads run round-robin, so a change of machine load during the run hits them alike.
@@ -135,9 +137,9 @@ def run_interleaved(jobs: list[Job]) -> dict[str, float]:
     try:
         for r in range(1, ROUNDS + 1):
             for job in jobs:
-                t0 = time.perf_counter_ns()
+                t0 = time.process_time_ns()
                 job.run(job.blocks[r])
-                job.times_ns.append((time.perf_counter_ns() - t0) / job.calls)
+                job.times_ns.append((time.process_time_ns() - t0) / job.calls)
     finally:
         if gc_was_enabled:
             gc.enable()

@@ -5,8 +5,9 @@
 
 Two pairs: the zero action against a run with adaptive term ``none``, and
 ControllerPolicy("rcsmflc") against a run of ``rcsmflc`` (the law's own cost in both).  An
-env's step is ``env.step(policy(obs))`` in a plain Python loop; a run's step is :class:`rcsmflc.runs.rover_run.RoverLoop`'s, the loop
-``rcsmflc run`` drives (with cyclic GC off, as ``run_rover`` has it).
+env's step is ``env.step(policy(obs))`` in a plain Python loop; a run's step is that of
+:class:`rcsmflc.runs.rover_run.RoverLoop`, the loop ``rcsmflc run`` drives (with cyclic GC
+off, as ``run_rover`` has it).
 
 Both episodes are cut into chunks of ``--chunk`` physics steps, timed each (process time:
 the time this process ran, not the time other jobs took from it), the last chunk (the env's

@@ -2,10 +2,11 @@
 
     python tools/bench_step.py [--scenario rover-uphill] [--repeats 5] [--json]
 
-The scenario runs once through ``rcsmflc.runs.runner.run`` (its stepping loop timed as the
-run's ``wall_time_s``); then each part of its step is timed alone, replaying the inputs the
-run recorded, so each part does the same work it did in the run (the replayed speed loop's
-output is checked against the run's: the replay is the run's own law):
+The scenario runs once through the stepping loop ``rcsmflc run`` drives
+(:class:`rcsmflc.runs.rover_run.RoverLoop`); then each part of its step is timed alone,
+replaying the inputs the run recorded, so each part does the same work it did in the run
+(the replayed speed loop's output is checked against the run's: the replay is the run's own
+law):
 
 ``physics``
     ``mujoco.mj_step`` on the scenario's compiled model, fed the run's wheel torques;
@@ -14,7 +15,8 @@ output is checked against the run's: the replay is the run's own law):
     (the hybrid replayed, less its adaptive term replayed alone);
 ``adaptive_between_events`` / ``adaptive_at_events``
     the adaptive term (RC-SMFLC by default) on the samples where it only sums and ramps,
-    and on those where it acts (an event), each per call; ``adaptive`` is their mean per step;
+    and on those where it acts (an event), each per call; ``adaptive`` is its mean per step
+    (the term replayed alone), the split from each call timed;
 ``heading``
     the heading loop per call and per step (it runs every few steps);
 ``plant_io``
@@ -26,8 +28,11 @@ output is checked against the run's: the replay is the run's own law):
     what the run's loop costs beyond the parts: the set-point, the branches, the pose
     sampling (the run's step less the sum of the parts).
 
-Every figure is the median over ``repeats`` rounds; they are process-time costs on this
-machine, comparable within one run of the tool (the ratios), not across machines.
+Every figure is the median over ``repeats`` rounds of process time (the time this process ran:
+a second job on the machine's cores lengthens it less than wall time, but still some, through
+the caches it shares), cyclic GC off in every loop as in the run's; comparable within one run
+of the tool (the ratios), not across machines.  The per-call figures of the adaptive term are
+wall time (``perf_counter`` around each call).
 """
 
 from __future__ import annotations
@@ -45,17 +50,24 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))  # run from a checkout too
 
 from rcsmflc.runs import laws  # noqa: E402
-from rcsmflc.runs.rover_run import build_heading, build_hybrid, build_plant  # noqa: E402
-from rcsmflc.runs.runner import run  # noqa: E402
-from rcsmflc.runs.trace import Recorder  # noqa: E402
+from rcsmflc.runs.rover_run import (  # noqa: E402
+    RoverLoop,
+    build_heading,
+    build_hybrid,
+    build_plant,
+)
+from rcsmflc.runs.trace import Recorder, no_gc  # noqa: E402
 
 PARTS = ("physics", "hybrid_pd_ff", "adaptive", "heading", "plant_io", "trace", "loop_rest")
 
 
 def _timed(fn) -> float:
-    t0 = time.perf_counter()
-    fn()
-    return time.perf_counter() - t0
+    """Process time of ``fn()`` (the time this process ran: other jobs on the machine's cores
+    do not count), cyclic GC off as in the run's loop."""
+    with no_gc():
+        t0 = time.process_time()
+        fn()
+        return time.process_time() - t0
 
 
 def _loop_s(n: int, *columns: list) -> float:
@@ -70,7 +82,15 @@ def _loop_s(n: int, *columns: list) -> float:
 def measure(scenario: str) -> dict:
     """One round: the run, then each part replayed; seconds per step (per call where named)."""
     scn = laws.load(scenario)
-    res = run(scn)
+    # the run: rcsmflc run's stepping loop (RoverLoop, as run_rover drives it), timed alone
+    plant0 = build_plant(scn)
+    hyb0 = build_hybrid(scn, plant0)
+    heading0, every0 = build_heading(scn, plant0)
+    obs0 = plant0.reset(scn.seed)
+    loop = RoverLoop(scn, plant0, hyb0, hyb0.adaptive, heading0, every0, obs0.y,
+                     obs0.position_m)
+    loop.wall_s = _timed(lambda: loop.advance(loop.max_steps))
+    res = loop.finish(scn, hyb0, None)
     n = res.summary["steps"]
     step_s = res.summary["wall_time_s"] / n
     tr = res.trace
@@ -110,8 +130,21 @@ def measure(scenario: str) -> dict:
 
     hybrid_s = (_timed(hybrid) - _loop_s(n, y, v_d, a_d)) / n
     same = bool(np.array_equal(np.asarray(out), u_run))
-    ctl = build_hybrid(scn, build_plant(scn)).adaptive
     sat = [0] * n
+
+    def adaptive_plain():
+        c = build_hybrid(scn, build_plant(scn)).adaptive
+        upd = c.update
+        t0 = time.process_time()
+        for k in range(n):
+            upd(y[k], v_d[k], 0.0, sat[k])
+        return time.process_time() - t0
+
+    with no_gc():
+        adaptive_s = (adaptive_plain() - _loop_s(n, y, v_d, sat)) / n
+    # the split between events and at them: each call timed (wall clock), the two means
+    # scaled so that their mix is the process-time mean above
+    ctl = build_hybrid(scn, build_plant(scn)).adaptive
     per_call = []
     events_before = []
 
@@ -123,15 +156,14 @@ def measure(scenario: str) -> dict:
             upd(y[k], v_d[k], 0.0, sat[k])
             per_call.append(pc() - t0)
 
-    adaptive_total = _timed(adaptive)
+    _timed(adaptive)
     timer = _timed(lambda: [time.perf_counter() - time.perf_counter() for _ in range(n)]) / n
-    calls = np.asarray(per_call) - timer / 2
+    calls = np.maximum(np.asarray(per_call) - timer / 2, 0.0)
+    calls *= adaptive_s / max(float(np.mean(calls)), 1e-12)
     ev = np.asarray(events_before)
     acted = np.diff(np.append(ev, ctl.events)) != 0
     between_us = float(np.mean(calls[~acted])) * 1e6 if (~acted).any() else 0.0
     at_us = float(np.mean(calls[acted])) * 1e6 if acted.any() else 0.0
-    adaptive_s = float(np.mean(calls))
-    del adaptive_total
 
     # the heading loop at its rate, fed the inputs it saw in the run
     heading_call_s = heading_s = 0.0
