@@ -5,8 +5,9 @@
 A case is a shipped rover scenario (``scenarios/rover-*.toml``) driven by a shipped robot
 (``models/*.urdf``, ``models/rover.xml``) the way docs/robots.md drives them: at the
 scenario's speed, or at the example robot's documented speed (:data:`SPEEDS_MPS`) when it is
-slower; a case whose full length the step cap refuses at that speed runs the shortened
-10/20/20 m terrain (a rolling profile 50 m), as docs/robots.md's burger_like does.  Each
+slower; a case whose default time limit the step cap refuses at that speed runs with the
+longest time limit the cap allows (``rover.max_duration_s``), as docs/robots.md drives the
+burger_like over the full-length cases.  Each
 case runs once with ``rcsmflc`` (the 3-D poses included) and its recording is written
 twice, at the default rate (:data:`rcsmflc.views.recording.DEFAULT_RATE_HZ`, or ``--rate``)
 and at the full rate (every sample, ``recording.rate_hz = 0``); ``--compare`` adds the
@@ -20,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 import tempfile
 from pathlib import Path
@@ -34,11 +36,9 @@ from rcsmflc.views import recording
 #: the example robots' speeds in docs/robots.md's table, m/s (below their top speeds)
 SPEEDS_MPS = {"burger_like": 0.2, "freight_like": 1.0, "jackal_like": 1.5, "husky_like": 0.9,
               "fixed_caster": 1.0, "xacro_skid": 1.2, "absent_meshes": 1.0}
-#: the shortened terrain of a case the step cap refuses at full length (docs/robots.md)
-SHORT_SEGMENTS_M = (10.0, 20.0, 20.0)
-SHORT_ROLLING_M = 50.0
 #: overrides the example robots need to load (docs/robots.md)
-ROBOT_SETS = {"absent_meshes": ["rover.missing_meshes=primitive"]}
+ROBOT_SETS = {"absent_meshes": ["rover.missing_meshes=primitive"],
+              "xacro_skid": ["rover.xacro_args.namespace=\"bot_\""]}
 LIMIT_MB = 30.0
 
 
@@ -52,7 +52,7 @@ def rover_scenarios() -> list[str]:
 
 
 def case_sets(name: str, robot: Path) -> tuple[list[str], str]:
-    """The overrides of a case and what they say (speed, shortened terrain)."""
+    """The overrides of a case and what they say (speed, time limit)."""
     scn = scenarios.load(name)
     speed = min(scn.speed.target_mps, SPEEDS_MPS.get(robot.stem, scn.speed.target_mps))
     sets = [f"speed.target_mps={speed!r}", *ROBOT_SETS.get(robot.stem, [])]
@@ -62,15 +62,12 @@ def case_sets(name: str, robot: Path) -> tuple[list[str], str]:
     except ConfigError as exc:
         if "steps" not in str(exc):
             raise
-    if scn.terrain.rolling:
-        sets.append(f"terrain.rolling_length_m={SHORT_ROLLING_M!r}")
-        what = f"{SHORT_ROLLING_M:g} m"
-    else:
-        lengths = [SHORT_SEGMENTS_M[min(i, len(SHORT_SEGMENTS_M) - 1)]
-                   for i in range(len(scn.terrain.segments))]
-        sets += [f"terrain.segments.{i}.length_m={m!r}" for i, m in enumerate(lengths)]
-        what = "/".join(f"{m:g}" for m in lengths) + " m"
-    return sets, f"{speed:g} m/s, {what}"
+    # the default time limit (twice the time at the speed) is over the step cap: the longest
+    # the cap allows, as docs/robots.md drives the burger_like (the run ends at the terrain's
+    # end, well before it)
+    limit_s = math.floor(scenarios.MAX_STEPS * scn.rover.timestep_s) - 1.0
+    sets.append(f"rover.max_duration_s={limit_s!r}")
+    return sets, f"{speed:g} m/s, time limit {limit_s:g} s"
 
 
 def compare_names(scn) -> list[str]:
@@ -142,7 +139,8 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--rate", type=float, default=recording.DEFAULT_RATE_HZ,
                     help="recording.rate_hz of the bounded recordings (default: %(default)s)")
-    ap.add_argument("--compare", action="store_true", help="also the compare recordings")
+    ap.add_argument("--compare", action="store_true",
+                    help="also the compare recordings (every controller: about 5x the time)")
     ap.add_argument("--only", default="", help="cases whose scenario or robot contains TEXT")
     ap.add_argument("--json", action="store_true", help="one JSON object per case")
     args = ap.parse_args(argv)

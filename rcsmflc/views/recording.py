@@ -144,7 +144,7 @@ from .targets import APP_ID, Viewers
 
 #: rows per simulated second a series or a robot's pose sends at most, by default (the
 #: scenario's ``recording.rate_hz`` when it gives one; 0 = every sample)
-DEFAULT_RATE_HZ = 30.0
+DEFAULT_RATE_HZ = 20.0
 #: lateral display offset between the robots of a rover comparison, m
 COMPARE_LANE_M = 0.8
 #: the 3-D view's eye and the point it looks at, in the chassis's frame, m: behind, to the
