@@ -393,8 +393,8 @@ def sweep_figure(plt, rows: list[dict], title: str = "sweep", figsize=FIGSIZE_IN
                      showfliers=False, medianprops={"color": c, "lw": 2})
             med = st["settling_median_s"]
             ax_s.annotate(f"median {'never' if med is None else f'{med:.3g} s'}",
-                          (pos[j], 0.0), xytext=(0, 3), textcoords="offset points",
-                          ha="center", va="bottom", fontsize=8, color=c)
+                          (pos[j], unsettled_y), xytext=(0, 18), textcoords="offset points",
+                          ha="center", fontsize=8, color=c, fontweight="bold")
         if len(settled):
             ax_s.plot(pos[j] + rng.uniform(-0.18, 0.18, len(settled)), settled, "o", ms=3,
                       color=c, alpha=0.5)
@@ -421,7 +421,7 @@ def sweep_figure(plt, rows: list[dict], title: str = "sweep", figsize=FIGSIZE_IN
         ax.set_xticklabels(names, rotation=20)
         ax.set_xlabel("controller")
         ax.grid(True, axis="y", alpha=0.3)
-    ax_s.set_ylim(0.0, unsettled_y * 1.12)
+    ax_s.set_ylim(0.0, unsettled_y * 1.2)
     ax_s.set_ylabel("settling time, worst judged phase of a run (s)")
     ax_s.set_title("settling time (box by rank over all runs, unsettled as never)",
                    fontsize=10)
