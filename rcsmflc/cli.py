@@ -1,9 +1,11 @@
-"""Command line: ``rcsmflc list``, ``rcsmflc run SCENARIO [...]``, ``rcsmflc compare SCENARIO``,
-``rcsmflc sweep SPEC.toml`` (:mod:`rcsmflc.runs.sweep`), ``rcsmflc extract SCENARIO`` (a rule base
-from a run, :mod:`rcsmflc.control.rulebase`).
+"""Command line: ``rcsmflc list``, ``rcsmflc robots``, ``rcsmflc run SCENARIO [...]``, ``rcsmflc
+compare SCENARIO``, ``rcsmflc sweep SPEC.toml`` (:mod:`rcsmflc.runs.sweep`), ``rcsmflc extract
+SCENARIO`` (a rule base from a run, :mod:`rcsmflc.control.rulebase`).
 
 ``run`` and ``compare`` write a Rerun recording by default (``recordings/<scenario>-
-<controller>.rrd``, ``recordings/<scenario>-compare.rrd``); ``--rrd PATH`` chooses the file,
+<controller>.rrd``, ``recordings/<scenario>-compare.rrd``; a robot other than the default rover
+is named after the scenario: ``recordings/rover-uphill-jackal_like-rcsmflc.rrd``); ``--rrd
+PATH`` chooses the file,
 ``--no-rrd`` skips it, ``--spawn`` / ``--connect [ADDR]`` / ``--serve`` also send it to a live
 viewer (see :mod:`rcsmflc.views.recording`).
 
@@ -22,6 +24,7 @@ import json
 import os
 import signal
 import sys
+import textwrap
 import threading
 import time
 from pathlib import Path
@@ -42,6 +45,8 @@ COMPARE_COLUMNS = (("settling_time_s", "settle s"), ("final_abs_error", "final |
                    ("iae", "IAE"), ("overshoot", "overshoot"), ("control_tv", "TV"))
 #: a rover comparison's whole-run columns after the phases': how well the line was held
 RUN_COLUMNS = (("lateral_drift_m", "drift m"), ("max_abs_heading_error_rad", "|heading| rad"))
+#: the width ``compare``'s table keeps within (but for a name longer than it), columns
+COMPARE_WIDTH = 100
 
 
 class _Parser(argparse.ArgumentParser):
@@ -54,9 +59,10 @@ def _add_scenario_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                    help="override a scenario field by its dotted key (repeatable)")
     p.add_argument("--seed", type=int, help="random seed (noise, rolling terrain)")
-    p.add_argument("--robot", metavar="PATH.urdf",
-                   help="rover scenarios: drive this robot, a URDF (or an MJCF .xml), "
-                        "instead of rover.robot")
+    p.add_argument("--robot", metavar="NAME|PATH.urdf",
+                   help="rover scenarios: drive this robot instead of rover.robot: a shipped "
+                        "robot's name (`rcsmflc robots`) or a URDF (or MJCF .xml) path, "
+                        "relative to the working directory")
     p.add_argument("--json", action="store_true", help="print exactly one JSON object")
     p.add_argument("--quiet", action="store_true",
                    help="no progress and no summary line (the table or JSON still printed)")
@@ -84,6 +90,7 @@ def _parser() -> argparse.ArgumentParser:
     ap = _Parser(prog="rcsmflc", description="RC-SMFLC (Tzafestas & Rigatos 1999) scenarios.")
     sub = ap.add_subparsers(dest="command", required=True, parser_class=_Parser)
     sub.add_parser("list", help="built-in scenarios, one line each")
+    sub.add_parser("robots", help="shipped robots (--robot NAME), one line each")
     run = sub.add_parser("run", help="run a scenario headless (and record it)")
     _add_scenario_args(run)
     run.add_argument("--controller", help="controller name (overrides controller.name)")
@@ -95,6 +102,9 @@ def _parser() -> argparse.ArgumentParser:
     cmp_.add_argument("--heading", metavar="A,B,...", nargs="?", const="rcsmflc,pid,none",
                       help="compare the heading loop's controllers instead (rover; the speed "
                            "loop stays the scenario's; default list: rcsmflc,pid,none)")
+    cmp_.add_argument("--wide", action="store_true",
+                      help="one wide table, every phase's columns side by side (default: a "
+                           f"table per phase, within {COMPARE_WIDTH} columns)")
     _add_recording_args(cmp_, "recordings/<scenario>-compare.rrd")
     ex = sub.add_parser("extract", help="run a scenario and form a Sugeno rule base from it "
                                         "(Section 5.3)")
@@ -102,7 +112,8 @@ def _parser() -> argparse.ArgumentParser:
     ex.add_argument("--controller", help="the law the rule base is learnt from (default: the "
                                          "scenario's, rcsmflc)")
     ex.add_argument("--out", metavar="RULES.toml",
-                    help="rules file (default: rules/<scenario>-<controller>.toml)")
+                    help="rules file (default: rules/<scenario>-<controller>.toml, the robot "
+                         "named too when not the default rover)")
     ex.add_argument("--subsets", default="7x7", metavar="NExNEDOT",
                     help="subsets of e by subsets of edot (default 7x7)")
     ex.add_argument("--fit", choices=rulebase_fits(), default="reached",
@@ -123,6 +134,10 @@ def _parser() -> argparse.ArgumentParser:
     sw.add_argument("--worker-timeout", type=float, metavar="S",
                     help="with --address: fail (exit 1, lines kept) after S seconds with no "
                          "Dask worker while runs remain (default 60)")
+    sw.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                    help="override a scenario field in every run, as run --set does (repeatable)")
+    sw.add_argument("--limit", type=int, metavar="N",
+                    help="run only the first N tasks, in the spec's order")
     sw.add_argument("--out", metavar="FILE.jsonl", help="output (default: sweeps/<spec>.jsonl)")
     sw.add_argument("--resume", action="store_true", help="skip the tasks already in --out")
     sw.add_argument("--rrd", metavar="worst:K",
@@ -163,6 +178,8 @@ def _main(argv: list[str] | None) -> int:
         args = _parser().parse_args(argv)
         if args.command == "list":
             status = _list()
+        elif args.command == "robots":
+            status = _robots()
         elif args.command == "compare":
             status = _compare(args)
         elif args.command == "plot":
@@ -220,13 +237,26 @@ def _list() -> int:
     return 0
 
 
+def _robots() -> int:
+    """``rcsmflc robots``: the shipped robots' names (``--robot NAME``), files and what they
+    are, as ``list`` lists the scenarios."""
+    from .resources import ROBOTS
+
+    for name, (file, desc) in ROBOTS.items():
+        print(f"{name:14s} {file:19s} {desc}")
+    return 0
+
+
 # -- progress -------------------------------------------------------------------------------------
 class Progress:
     """Progress of a long run on stderr: silent for the first ``after_s``, then at most one
     update per ``every_s`` (rewritten in place on a terminal, one line each otherwise).
 
     Call it with the fraction done (the runner's ``progress`` callback); :meth:`done` ends
-    the line.  ``label`` says what runs, e.g. ``rover-uphill/pid``.
+    the line, at 100 % with the run's own stepping time (the summary's ``wall_time_s``) once
+    the run is complete.  The clock starts at the first call, when the stepping has begun
+    (the plant's build before it is not the run's time).  ``label`` says what runs, e.g.
+    ``rover-uphill/pid``.
     """
 
     def __init__(self, label: str, stream: TextIO | None = None, after_s: float = PROGRESS_AFTER_S,
@@ -235,19 +265,25 @@ class Progress:
         self.stream = stream if stream is not None else sys.stderr
         self.after_s = after_s
         self.every_s = every_s
-        self.t0 = time.monotonic()
+        self.t0: float | None = None
         self._last = -1e9
         self._shown = False
         self._tty = bool(getattr(self.stream, "isatty", lambda: False)())
 
     def __call__(self, fraction: float) -> None:
         now = time.monotonic()
+        if self.t0 is None:
+            self.t0 = now
         elapsed = now - self.t0
         if elapsed < self.after_s or now - self._last < self.every_s:
             return
         self._last = now
         self._shown = True
-        text = f"rcsmflc: {self.label}: {100.0 * min(max(fraction, 0.0), 1.0):3.0f} % ({elapsed:.1f} s)"
+        self._line(fraction, elapsed)
+
+    def _line(self, fraction: float, elapsed_s: float) -> None:
+        text = (f"rcsmflc: {self.label}: {100.0 * min(max(fraction, 0.0), 1.0):3.0f} % "
+                f"({elapsed_s:.1f} s)")
         self.stream.write(f"\r{text}" if self._tty else f"{text}\n")
         self.stream.flush()
 
@@ -256,7 +292,11 @@ class Progress:
         """Whether anything was printed (the run was long enough)."""
         return self._shown
 
-    def done(self) -> None:
+    def done(self, wall_s: float | None = None) -> None:
+        """End the line; ``wall_s`` (the summary's stepping time) when the run completed:
+        a last update then says 100 % and that time."""
+        if self._shown and wall_s is not None:
+            self._line(1.0, wall_s)
         if self._shown and self._tty:
             self.stream.write("\n")
             self.stream.flush()
@@ -330,31 +370,44 @@ def _serve_forever(viewers) -> None:
 
 
 def _robot_path(args) -> str | None:
-    """``--robot`` as an absolute path: relative to the working directory, as a user means it
-    (a scenario's ``rover.robot`` is relative to the checkout)."""
-    return None if args.robot is None else os.path.abspath(args.robot)
+    """``--robot`` as given: the scenario loader takes a shipped robot's name, or a path
+    relative to the working directory (the command line's rule for paths)."""
+    return args.robot
+
+
+def _file_tag(scn, what: str) -> str:
+    """``what`` (a controller, ``compare``) with the scenario's robot before it when it is not
+    the default rover, for the default file names: ``jackal_like-rcsmflc``."""
+    label = scenarios.robot_label(scn.rover.robot) if scn.plant == "rover" else None
+    return what if label is None else f"{label}-{what}"
+
+
+def _completed_wall_s(result) -> float | None:
+    """The stepping time of a run that completed (the progress's last line), else None."""
+    return None if result is None or result.error is not None else result.summary["wall_time_s"]
 
 
 def _run_recorded(args, scn, rrd_tag: str, keep_partial: bool, note: str = ""):
-    """Check the recording target (``recordings/<scenario>-<rrd_tag>.rrd`` by default), then
+    """Check the recording target (``recordings/<scenario>-[<robot>-]<rrd_tag>.rrd`` by
+    default, :func:`_file_tag`), then
     run ``scn`` with progress; returns ``(result, path, viewers, progress)``, ``result`` None
     when the run failed (said on stderr, with ``note``).  ``keep_partial``: with a recording,
     a fault or Ctrl-C returns the samples so far instead of raising."""
     from .runs.runner import run
 
-    path, viewers = _recording_target(args, scn.name, rrd_tag)
+    path, viewers = _recording_target(args, scn.name, _file_tag(scn, rrd_tag))
     viewers.prepare()
     recording_wanted = path is not None or viewers.any
     progress = _progress(args, f"{scn.name}/{scn.controller_name}")
+    result = None
     try:
         result = run(scn, progress, partial=keep_partial and recording_wanted,
                      bodies=recording_wanted)
     except (PlantFault, FloatingPointError) as exc:
         print(f"rcsmflc: run failed: {exc}{note}", file=sys.stderr)
-        result = None
     finally:
         if progress is not None:
-            progress.done()
+            progress.done(_completed_wall_s(result))
     return result, path, viewers, progress
 
 
@@ -458,7 +511,8 @@ def _extract(args) -> int:
     scn = laws.load(args.scenario, args.overrides, args.controller, args.seed,
                          _robot_path(args))
     out = Path(args.out if args.out is not None else
-               targets.default_path(scn.name, scn.controller_name).with_suffix(".toml"))
+               targets.default_path(scn.name, _file_tag(scn, scn.controller_name))
+               .with_suffix(".toml"))
     if args.out is None:
         out = Path("rules") / out.name
     if out.suffix != ".toml":
@@ -491,9 +545,10 @@ def _extract(args) -> int:
                           "recording": where}))
     else:
         print(format_table(result.summary))
+        fitted = rules.provenance["samples_fitted"]
         print(f"rule base {n_e} x {n_d}: {rules.filled_count} of {n_rules} rules filled from "
-              f"their neighbours (support < {rules.min_support:.4g} of "
-              f"{rules.provenance['samples_fitted']} samples fitted); written to {out}")
+              f"their neighbours (a support below {rules.min_support:.4g} samples: "
+              f"{frac:g} of the {fitted} fitted); written to {out}")
         if not args.quiet:
             result.summary["recording"] = where
             print(summary_line(result.summary))
@@ -513,7 +568,7 @@ def _plot(args) -> int:
                                    or args.robot):
         raise ConfigError("--sweep: --controllers, --set, --seed and --robot apply to a "
                           "SCENARIO only")
-    out = plot.check_out(args.out if args.out is not None else plot.default_out(args))
+    out = plot.check_out(args.out if args.out is not None else _plot_out(args))
     plt = plot.matplotlib_pyplot()
     if args.sweep is not None:
         rows = plot.read_sweep(args.sweep)
@@ -522,8 +577,8 @@ def _plot(args) -> int:
         from .runs.runner import run
 
         names = plot.controller_names(args.controllers)
-        robot = None if args.robot is None else os.path.abspath(args.robot)
-        scns = [laws.load(args.scenario, args.overrides, n, args.seed, robot) for n in names]
+        scns = [laws.load(args.scenario, args.overrides, n, args.seed, args.robot)
+                for n in names]
         results = []
         for name, scn in zip(names, scns):
             try:
@@ -536,6 +591,21 @@ def _plot(args) -> int:
     plt.close(fig)
     print(f"rcsmflc: plot written: {out}")
     return 0
+
+
+def _plot_out(args) -> str:
+    """The default figure: ``plots/<results>-sweep.png`` for a sweep; for a scenario
+    ``plots/<scenario>-[<robot>-]<controller>_<controller>....png`` (``rover-uphill-
+    jackal_like-rcsmflc_pid.png``), so the figures of two robots or of two sets of controllers
+    do not overwrite each other."""
+    from .views import plot
+
+    if args.sweep is not None:
+        return plot.default_out(args)
+    scn = laws.load(args.scenario, args.overrides, None, args.seed, args.robot)
+    names = "_".join(plot.controller_names(args.controllers))
+    return str(Path("plots") / targets.default_path(scn.name, _file_tag(scn, names))
+               .with_suffix(".png").name)
 
 
 # -- sweep ---------------------------------------------------------------------------------------------
@@ -628,13 +698,14 @@ def _compare(args) -> int:
     scns = [_compare_scenario(args, n, robot) for n in names]
     if args.heading is not None:  # the rows, and the recording's entity paths
         names = [f"heading-{n}" for n in names]
-    path, viewers = _recording_target(args, scn0.name, "compare")
+    path, viewers = _recording_target(args, scn0.name, _file_tag(scn0, "compare"))
     viewers.prepare()
     recording_wanted = path is not None or viewers.any
     results, done = [], []
     interrupted = False
     for i, (name, scn) in enumerate(zip(names, scns)):
         progress = _progress(args, f"{scn.name}/{name} ({i + 1}/{len(names)})")
+        res = None
         try:
             res = run(scn, progress, partial=True, bodies=recording_wanted)
         except KeyboardInterrupt:  # only outside the simulation loop (plant build)
@@ -642,7 +713,7 @@ def _compare(args) -> int:
             break
         finally:
             if progress is not None:
-                progress.done()
+                progress.done(_completed_wall_s(res))
         results.append(res)
         done.append(name)
         if res.interrupted:
@@ -658,7 +729,7 @@ def _compare(args) -> int:
     if args.json:
         print(json.dumps(data))
     else:
-        print(format_compare(data))
+        print(format_compare(data, wide=args.wide))
         if not args.quiet:
             tail = f"recording: {where} (open with: rerun {where})" if where else "no recording file"
             print(f"compare {data['scenario']}: {len(done)} controllers; {tail}")
@@ -693,14 +764,59 @@ def compare_data(scn, names, results, recording_path) -> dict:
             "recording": recording_path}
 
 
-def format_compare(data: dict) -> str:
-    """The comparison table: rows = controllers, per phase settling time, final |e|, IAE,
-    overshoot and control TV; a run that stopped early says why in its row."""
-    phases = []
+def format_compare(data: dict, wide: bool = False) -> str:
+    """The comparison table, rows = controllers: whether each converged (and on the rover
+    how well it held the line), then per phase the settling time, final |e|, IAE, overshoot
+    and control TV; a run that stopped early says why.
+
+    By default one block per phase, each within :data:`COMPARE_WIDTH` columns however many
+    phases and controllers there are (a name longer than that aside); ``wide``: one table,
+    every phase's columns side by side (as wide as the phases make it).
+    """
+    title = (f"compare {data['scenario']} | plant {data['plant']}{_robot_tag(data)} | "
+             f"seed {data['seed']} | {len(data['controllers'])} controllers")
+    if wide:
+        return _format_compare_wide(data, title)
+    whole = [(k, h) for k, h in RUN_COLUMNS if data["plant"] == "rover"]
+    rows = [[r["controller"], "yes" if r["converged"] else "no"]
+            + [f"{r[k]:.4g}" for k, _ in whole] for r in data["controllers"]]
+    lines = [title, *_aligned(["controller", "converged"] + [h for _, h in whole], rows)]
+    for r in data["controllers"]:
+        if r["stopped"]:
+            lines += textwrap.wrap(f"{r['controller']} stopped: {r['stopped']}", COMPARE_WIDTH,
+                                   initial_indent="  ", subsequent_indent="    ")
+    for ph in _phase_names(data):
+        rows = []
+        for r in data["controllers"]:
+            p = {q["name"]: q for q in r["phases"]}.get(ph)
+            rows.append([r["controller"]] + ["-" if p is None or p[k] is None else f"{p[k]:.4g}"
+                                             for k, _ in COMPARE_COLUMNS])
+        lines += [f"phase {ph}",
+                  *_aligned(["controller"] + [h for _, h in COMPARE_COLUMNS], rows)]
+    return "\n".join(lines)
+
+
+def _phase_names(data: dict) -> list[str]:
+    """The phases of a comparison, in order (a run stopped early has fewer)."""
+    phases: list[str] = []
     for r in data["controllers"]:
         for p in r["phases"]:
             if p["name"] not in phases:
                 phases.append(p["name"])
+    return phases
+
+
+def _aligned(head: list[str], rows: list[list[str]]) -> list[str]:
+    """A header and rows as aligned lines: the first column to the left, numbers right."""
+    widths = [max(len(c[i]) for c in [head, *rows]) for i in range(len(head))]
+    return ["  ".join(c.ljust(w) if i == 0 else c.rjust(w)
+                      for i, (c, w) in enumerate(zip(cells, widths))).rstrip()
+            for cells in [head, *rows]]
+
+
+def _format_compare_wide(data: dict, title: str) -> str:
+    """``compare --wide``: one table, each phase's columns under its name, side by side."""
+    phases = _phase_names(data)
     whole = [(k, h) for k, h in RUN_COLUMNS if data["plant"] == "rover"]
     head2 = ["controller", "converged"] + [h for _ in phases for _, h in COMPARE_COLUMNS] \
         + [h for _, h in whole]
@@ -735,11 +851,7 @@ def format_compare(data: dict) -> str:
                for i, c in enumerate(cells[:ncol])]
         return "  ".join(out + cells[ncol:])
 
-    title = (f"compare {data['scenario']} | plant {data['plant']}{_robot_tag(data)} | "
-             f"seed {data['seed']} | "
-             f"{len(data['controllers'])} controllers")
     return "\n".join([title, "  ".join(line1).rstrip(), fmt(head2)] + [fmt(r) for r in rows])
-
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -29,7 +29,6 @@ import os
 import subprocess
 import sys
 import tempfile
-import tomllib
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -109,9 +108,7 @@ def collect(only: str, sweeps: bool) -> dict[str, dict]:
         for f in cf.as_completed(futs):
             results[futs[f]] = f.result()
     if sweeps:
-        for spec in sorted(SWEEPS.glob("*.toml")):
-            if "plant" in tomllib.loads(spec.read_text()):
-                continue  # a scenario kept beside the sweeps (their base), not a sweep
+        for spec in sorted(SWEEPS.glob("*.toml")):  # specs only: scenarios live in scenarios/
             if not only or spec.stem.startswith(only):
                 results[f"sweep/{spec.stem}"] = run_sweep(spec)
     return dict(sorted(results.items()))

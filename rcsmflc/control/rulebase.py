@@ -376,7 +376,10 @@ def load(path: str | Path) -> RuleBase:
 # -- the controller -----------------------------------------------------------------------------
 @dataclass
 class RuleBaseParams:
-    """``file``: the rules file (``rcsmflc extract``), relative to the working directory."""
+    """``file``: the rules file (``rcsmflc extract``).  A scenario's loader has made it
+    absolute (a path in a scenario file is relative to that file's folder, one on the command
+    line to the working directory: :mod:`rcsmflc.runs.scenario`); a relative path given here
+    directly is taken from the working directory."""
 
     file: str = ""
 

@@ -24,6 +24,13 @@ is checked exactly like the file.  A section of the other plant is refused (it w
 ignored).  Every number has a finite physical range (the bounds below, each with its
 reason), and a run at most :data:`MAX_STEPS` steps, so an accepted scenario neither
 overflows nor runs for hours.
+
+One rule for paths (``base`` and :data:`PATH_FIELDS`: ``rover.robot``, ``rover.package_paths``,
+the rule bases' ``file``): a path written in a file is relative to that file's folder, a path
+given on the command line (``--set``, ``--robot``) to the working directory; loading makes it
+absolute, and a missing one is refused naming the folder it was taken from.  ``rover.robot``
+may also be a shipped robot's name (``jackal_like``; ``rcsmflc robots``), found in the
+package's own ``models/`` from anywhere.
 """
 
 from __future__ import annotations
@@ -38,7 +45,7 @@ from typing import Any, ClassVar, Literal
 
 from ..config import ConfigError, build, require, show
 from ..plants import lti
-from ..resources import SCENARIO_DIR
+from ..resources import DEFAULT_ROBOT_XML, MODELS_DIR, ROBOTS, SCENARIO_DIR, shipped_robot
 
 # -- bounds: what a user of a welding cell or a ground rover can mean --------------------------
 #: simulated steps per run (welding samples x ILC trials; rover physics steps up to the run's
@@ -268,10 +275,12 @@ class SpeedSection:
 @dataclass
 class RoverSection:
     """The rover plant: physics timestep (s), payload the controller does not know (kg), the
-    robot (an MJCF ``.xml``, a ``.urdf`` or ``.xacro``, relative to the checkout), and for a
-    URDF the wheels' radius (m; 0 = from their collision geometry), joints (empty =
-    detected) and motor torque limit (N m; 0 = their ``<limit effort>``), and the folders
-    searched for its ``package://`` names (relative to the checkout; then ROS_PACKAGE_PATH);
+    robot (a shipped robot's name, or an MJCF ``.xml``, a ``.urdf`` or ``.xacro``: made
+    absolute when loaded, see the module's rule for paths; the default ``models/rover.xml``
+    is the shipped rover), and for a URDF the wheels' radius (m; 0 = from their collision
+    geometry), joints (empty = detected) and motor torque limit (N m; 0 = their ``<limit
+    effort>``), and the folders searched for its ``package://`` names (paths as the robot's;
+    then ROS_PACKAGE_PATH);
     whether its Gazebo ``mu1``/``mu2`` set its contacts' friction, its xacro arguments
     (name -> value) and what a collision mesh not found does ("strict": bad input;
     "primitive": replaced by a cylinder or box)."""
@@ -479,8 +488,11 @@ def load_raw(ref: str, _including: tuple[Path, ...] = ()) -> tuple[dict, Path]:
     try:
         text = path.read_text(encoding="utf-8")
     except OSError as exc:
-        raise ConfigError(f"{field}: cannot read {path}: "
-                          f"{exc.strerror}") from None
+        where = ""
+        if not Path(ref).is_absolute():  # name the folder a relative path was taken from
+            folder = _including[-1].parent if _including else Path.cwd()
+            where = f" (taken from {folder}: {_relative_to(_including)})"
+        raise ConfigError(f"{field}: cannot read {path}: {exc.strerror}{where}") from None
     except UnicodeDecodeError as exc:
         raise ConfigError(f"scenario: {path} is not UTF-8 text (byte {exc.start}); save it as "
                           f"UTF-8") from None
@@ -489,6 +501,7 @@ def load_raw(ref: str, _including: tuple[Path, ...] = ()) -> tuple[dict, Path]:
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"scenario: {path} is not valid TOML: {exc}") from None
     data.setdefault("name", path.stem)
+    resolve_paths(data, path.resolve().parent, f"in {path}")
     base = data.pop("base", None)
     if base is not None:
         # ``base = "other"``: start from another scenario's data, this file's tables win.
@@ -535,7 +548,10 @@ def toml_literal(v: Any) -> str:
 
 
 def apply_override(data: dict, assignment: str) -> None:
-    """Apply ``KEY=VALUE`` with a dotted key to the raw mapping (list items by index)."""
+    """Apply ``KEY=VALUE`` with a dotted key to the raw mapping (list items by index).
+
+    A path (:data:`PATH_FIELDS`) is relative to the working directory: ``--set`` is the
+    command line."""
     if "=" not in assignment:
         raise ConfigError(f"--set: expected KEY=VALUE, got {assignment!r}")
     key, text = assignment.split("=", 1)
@@ -554,19 +570,112 @@ def apply_override(data: dict, assignment: str) -> None:
         if not isinstance(node, (dict, list)):
             raise ConfigError(f"--set: {where} is not a table")
     last = parts[-1]
+    value = parse_value(text)
+    if not any(p.isdigit() for p in parts):  # no path field is inside a list
+        wrapped: dict = {}
+        inner = wrapped
+        for part in parts[:-1]:
+            inner = inner.setdefault(part, {})
+        inner[last] = value
+        resolve_paths(wrapped, Path.cwd(), "on the command line")
+        value = inner[last]
     if isinstance(node, list):
         if not last.isdigit() or int(last) >= len(node):
             raise ConfigError(f"--set: {key}: no such list item")
-        node[int(last)] = parse_value(text)
+        node[int(last)] = value
     else:
-        node[last] = parse_value(text)
+        node[last] = value
+
+
+# -- paths ----------------------------------------------------------------------------------------
+#: the fields that are paths: (dotted key, whether it is a list of them, whether the file must
+#: exist).  ``rover.robot`` may be a shipped robot's name instead; ``package_paths`` are
+#: folders searched, so a missing one is only not searched.
+PATH_FIELDS = (("rover.robot", False, True), ("rover.package_paths", True, False),
+               ("controller.rulebase.file", False, True), ("heading.rulebase.file", False, True))
+#: what a robot file ends in
+ROBOT_SUFFIXES = (".urdf", ".xacro", ".xml")
+
+
+def _relative_to(including: tuple[Path, ...] | str) -> str:
+    """Why a relative path was taken from its folder, for an error message."""
+    if isinstance(including, str):
+        where = including
+    else:
+        where = f"in {including[-1]}" if including else "on the command line"
+    if where.startswith("on the command line"):
+        return "a path on the command line is relative to the working directory"
+    return f"a path {where} is relative to that file's folder"
+
+
+def resolve_paths(data: dict, folder: Path, origin: str) -> None:
+    """Make the path fields (:data:`PATH_FIELDS`) of a raw mapping absolute, in place:
+    relative ones are taken from ``folder``; ``origin`` (``"in FILE"``, ``"on the command
+    line"``) says where they were written, for the message naming a missing one."""
+    for key, _, _ in PATH_FIELDS:
+        *tables, last = key.split(".")
+        node = data
+        for t in tables:
+            node = node.get(t) if isinstance(node, dict) else None
+        if isinstance(node, dict) and last in node:
+            node[last] = resolve_field(key, node[last], folder, origin)
+
+
+def resolve_field(key: str, value: Any, folder: Path, origin: str) -> Any:
+    """The value of dotted ``key`` with its paths made absolute if it is a path field
+    (:data:`PATH_FIELDS`; any other key's value is returned as it is)."""
+    for name, many, must_exist in PATH_FIELDS:
+        if name == key:
+            if not many:
+                return resolve_path(value, folder, origin, key, must_exist)
+            if isinstance(value, list):
+                return [resolve_path(v, folder, origin, f"{key}[{i}]", must_exist)
+                        for i, v in enumerate(value)]
+    return value
+
+
+def resolve_path(value: Any, folder: Path, origin: str, field: str,
+                 must_exist: bool = True) -> Any:
+    """One path field's value made absolute (a value that is not a string is left for the
+    field's own check to refuse).  ``rover.robot`` may be a shipped robot's name."""
+    if not isinstance(value, str) or not value.strip():
+        return value
+    if field == "rover.robot" and value in ROBOTS:
+        return str(shipped_robot(value))
+    path = Path(value).expanduser()
+    if path.is_absolute():  # a missing one is the field's own check to name
+        return str(path)
+    full = folder / path
+    if must_exist and not full.exists():
+        hint = ""
+        if field == "rover.robot":
+            hint = "; or a shipped robot's name, as `rcsmflc robots` lists them"
+            if "/" not in value and path.suffix not in ROBOT_SUFFIXES:
+                raise ConfigError(f"{field}: {value!r} is not a shipped robot's name, nor a "
+                                  f"file in {folder} ({_relative_to(origin)}){hint}")
+        raise ConfigError(f"{field}: no such file {value!r} in {folder} ({_relative_to(origin)})"
+                          f"{hint}")
+    return str(full.resolve()) if full.exists() else str(full)
+
+
+def robot_label(robot: str) -> str | None:
+    """How file names name a scenario's robot: None for the default rover, else a shipped
+    robot's name, or the file's stem (``mybot``)."""
+    path = Path(robot) if Path(robot).is_absolute() else MODELS_DIR.parent / robot
+    if path == DEFAULT_ROBOT_XML:
+        return None
+    for name, (file, _) in ROBOTS.items():
+        if path == MODELS_DIR / file:
+            return name
+    return path.stem
 
 
 def load(ref: str, overrides: list[str] | tuple[str, ...] = (), controller: str | None = None,
          seed: int | None = None, robot: str | None = None) -> Scenario:
     """Load, override and validate a scenario; raises :class:`ConfigError` on bad input.
 
-    ``robot`` (the CLI's ``--robot``) replaces ``rover.robot`` and is for rover scenarios only.
+    ``robot`` (the CLI's ``--robot``: a shipped robot's name, or a path relative to the
+    working directory) replaces ``rover.robot`` and is for rover scenarios only.
     """
     data, _ = load_raw(ref)
     data = copy.deepcopy(data)
@@ -580,7 +689,11 @@ def load(ref: str, overrides: list[str] | tuple[str, ...] = (), controller: str 
         if data.get("plant", "welding") != "rover":
             raise ConfigError(f"--robot: scenario {data['name']!r} is not a rover scenario "
                               f"(plant = {data.get('plant', 'welding')!r})")
-        data.setdefault("rover", {})["robot"] = robot
+        try:
+            path = resolve_path(str(robot), Path.cwd(), "on the command line", "rover.robot")
+        except ConfigError as exc:
+            raise ConfigError(f"--robot{str(exc).removeprefix('rover.robot')}") from None
+        data.setdefault("rover", {})["robot"] = path
     _reject_nonfinite(data, "")
     _reject_other_plant(data)
     return build(Scenario, data)

@@ -7,8 +7,8 @@ The spec (TOML)::
     scenario = "rover-uphill"           # or scenarios = [...]; a path is relative to the spec
     controllers = ["rcsmflc", "pid"]    # default: each scenario's own controller
     seeds = [0, 1, 2]                   # or seeds = 3 (0..2); default: the scenario's seed
-    robots = ["models/rover.xml"]       # rover scenarios only (relative to the spec's folder
-                                        # if the file is there, else to the checkout)
+    robots = ["rover", "mybot.urdf"]    # rover scenarios only: a shipped robot's name, or a
+                                        # path relative to the spec's folder
     seed = 0                            # the sweep's own seed, for the [random] draws
     [grid]                              # every combination of these dotted keys
     "rover.payload_kg" = [0.0, 12.0]
@@ -16,12 +16,17 @@ The spec (TOML)::
     samples = 50
     "terrain.segments.1.grade" = [-0.15, 0.15]
 
+Every path in the spec (scenarios, robots, a path-valued key's values such as
+``"controller.rulebase.file"``) is relative to the spec's folder; ``rcsmflc sweep SPEC --set
+KEY=VALUE`` (applied to every run, its paths relative to the working directory) and ``--limit
+N`` (the first N tasks, in the spec's order) vary a sweep from the command line.
+
 A task is one run; its id is a hash of what defines it (scenario as written, robot, controller,
-seed, overrides), so it is the same whatever the order, the worker count or the executor, and
-a resumed file matches the same spec's tasks.  Each worker returns complete JSON lines; the
-parent appends each as one ``write`` (a line is whole or absent) and, once every task has its
-line, rewrites the file in task order (a temporary file renamed), so a finished sweep's file is
-the same, wall-clock fields aside, however it was run.
+seed, overrides, and the command line's ``--set``), so it is the same whatever the order, the
+worker count or the executor, and a resumed file matches the same spec's tasks.  Each worker
+returns complete JSON lines; the parent appends each as one ``write`` (a line is whole or
+absent) and, once every task has its line, rewrites the file in task order (a temporary file
+renamed), so a finished sweep's file is the same, wall-clock fields aside, however it was run.
 
 Validation (exit 2, before any run): the spec's own keys and types; then each scenario is
 loaded (``scenario.load``) for every robot x controller, and once more with each dotted key
@@ -54,7 +59,6 @@ from typing import Any
 
 from ..config import ConfigError, show
 from ..control import base as controllers
-from ..resources import ROOT
 from . import laws
 from . import scenario as scenarios
 from .scenario import toml_literal
@@ -94,18 +98,23 @@ class Task:
     controller: str
     seed: int
     robot: str | None             # as written in the spec
-    robot_path: str | None        # absolute path, or relative to the checkout
+    robot_path: str | None        # absolute path
     overrides: tuple[tuple[str, Any], ...]
+    #: the run's ``--set`` assignments: the command line's, then the task's overrides and
+    #: robot, every path made absolute
+    assignments: tuple[str, ...] = ()
+    #: the command line's ``--set`` (as given), applied to every run
+    sets: tuple[str, ...] = ()
 
     def head(self) -> dict:
-        return {"task": self.id, "scenario": self.scenario, "controller": self.controller,
+        head = {"task": self.id, "scenario": self.scenario, "controller": self.controller,
                 "seed": self.seed, "robot": self.robot, "overrides": dict(self.overrides)}
+        if self.sets:
+            head["set"] = list(self.sets)
+        return head
 
     def set_args(self) -> list[str]:
-        args = [f"{k}={toml_literal(v)}" for k, v in self.overrides]
-        if self.robot_path is not None:
-            args.append(f"rover.robot={toml_literal(self.robot_path)}")
-        return args
+        return list(self.assignments)
 
 
 @dataclass
@@ -165,23 +174,51 @@ def _resolve_scenario(ref: str, folder: Path) -> str:
     return str(p if p.is_absolute() else (folder / p).resolve())
 
 
-def _resolve_robot(ref: str, folder: Path, where: str) -> str:
-    p = Path(ref)
-    if p.is_absolute():
-        cand = p
-    elif (folder / p).exists():
-        cand = (folder / p).resolve()
-    else:
-        cand = ROOT / p
-    if not cand.is_file():
-        raise ConfigError(f"{where}: no robot file {ref!r} (looked in {folder} and {ROOT}; "
-                          f"a .urdf or an MJCF .xml)")
-    return str(cand)
+def _resolve_robot(ref: str, folder: Path, origin: str, where: str) -> str:
+    """A spec's robot: a shipped robot's name, or a path relative to the spec's folder."""
+    try:
+        return scenarios.resolve_path(ref, folder, origin, "rover.robot")
+    except ConfigError as exc:
+        raise ConfigError(f"{where}{str(exc).removeprefix('rover.robot')}") from None
 
 
-def load_spec(path: str | Path) -> Spec:
-    """Read and validate a sweep spec; its tasks in spec order.  ConfigError on bad input."""
+def _assignment(key: str, value: Any, folder: Path, origin: str) -> str:
+    """``KEY=VALUE`` for the scenario loader, a path-valued key's paths made absolute from
+    ``folder`` (the spec's)."""
+    return f"{key}={toml_literal(scenarios.resolve_field(key, value, folder, origin))}"
+
+
+def _command_line_sets(sets, grid: dict, ranges: dict, robots) -> tuple[str, ...]:
+    """``sweep --set``'s assignments, paths made absolute from the working directory; a key
+    the spec itself varies is refused (which would win is no question to leave open)."""
+    out = []
+    for a in sets:
+        if "=" not in a:
+            raise ConfigError(f"--set: expected KEY=VALUE, got {a!r}")
+        key, text = a.split("=", 1)
+        key = key.strip()
+        if key in grid or key in ranges:
+            section = "grid" if key in grid else "random"
+            raise ConfigError(f"--set {key}: the spec varies it ({_key_name(section, key)}); "
+                              f"give one of the two")
+        if key == "rover.robot" and robots:
+            raise ConfigError("--set rover.robot: the spec lists robots = [...]; give one of "
+                              "the two")
+        value = scenarios.resolve_field(key, scenarios.parse_value(text), Path.cwd(),
+                                        "on the command line")
+        out.append(f"{key}={toml_literal(value)}")
+    return tuple(out)
+
+
+def load_spec(path: str | Path, sets: list[str] | tuple[str, ...] = (),
+              limit: int | None = None) -> Spec:
+    """Read and validate a sweep spec; its tasks in spec order.  ConfigError on bad input.
+
+    ``sets``: ``--set KEY=VALUE`` assignments applied to every run (checked as the spec's
+    own keys are); ``limit``: only the first ``limit`` tasks."""
     path = Path(path)
+    if limit is not None and not 1 <= limit <= MAX_RUNS:
+        raise ConfigError(f"--limit: must be in [1, {MAX_RUNS}], got {limit}")
     try:
         text = path.read_text(encoding="utf-8")
     except OSError as exc:
@@ -193,6 +230,7 @@ def load_spec(path: str | Path) -> Spec:
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"spec: {path} is not valid TOML: {exc}") from None
     folder = path.resolve().parent
+    origin = f"in {path}"
     unknown = [k for k in data if k not in SPEC_KEYS]
     if unknown:
         raise ConfigError(f"unknown key {unknown[0]!r} in the spec (allowed: {', '.join(SPEC_KEYS)})")
@@ -240,8 +278,8 @@ def load_spec(path: str | Path) -> Spec:
         raise ConfigError(f"seed: the sweep's seed (for [random]) must be an integer in "
                           f"[0, 2^63), got {show(sweep_seed)}")
     robots = _strings(data, "robots") if "robots" in data else None
-    robot_paths = ([_resolve_robot(r, folder, f"robots[{i}]") for i, r in enumerate(robots)]
-                   if robots else None)
+    robot_paths = ([_resolve_robot(r, folder, origin, f"robots[{i}]")
+                    for i, r in enumerate(robots)] if robots else None)
     # grid
     grid = data.get("grid", {})
     if not isinstance(grid, dict):
@@ -292,6 +330,7 @@ def load_spec(path: str | Path) -> Spec:
             raise ConfigError(f"{where}: lo = {show(r[0])} > hi = {show(r[1])}")
     if robots is not None and ("rover.robot" in grid or "rover.robot" in ranges):
         raise ConfigError('grid."rover.robot": not with robots = [...] (give the robots there)')
+    cli_sets = _command_line_sets(sets, grid, ranges, robots)
     # the count, before anything is loaded
     n_seeds = len(seeds) if seeds is not None else 1
     combos = math.prod(len(v) for v in grid.values())
@@ -319,7 +358,7 @@ def load_spec(path: str | Path) -> Spec:
     for si, (written, ref) in enumerate(zip(scn_refs, refs)):
         swhere = f"{scn_field}[{si}]" if scn_field == "scenarios" else "scenario"
         try:
-            base = laws.load(ref)
+            base = laws.load(ref, cli_sets)
         except ConfigError as exc:
             raise ConfigError(f"{swhere} {written!r}: {exc}") from None
         if robots and base.plant != "rover":
@@ -328,7 +367,8 @@ def load_spec(path: str | Path) -> Spec:
         s_seeds = seeds if seeds is not None else [base.seed]
         s_ctls = ctl_names if ctl_names is not None else [base.controller_name]
         for ri, (robot, rpath) in enumerate(zip(robots or [None], robot_paths or [None])):
-            rset = [] if rpath is None else [f"rover.robot={toml_literal(rpath)}"]
+            rset = [*cli_sets] + ([] if rpath is None else
+                                  [f"rover.robot={toml_literal(rpath)}"])
             for ctl in s_ctls:
                 context = f"{swhere} {written!r}, controller {ctl!r}" + (
                     f", robots[{ri}] {robot!r}" if robot else "")
@@ -340,7 +380,8 @@ def load_spec(path: str | Path) -> Spec:
                 checks += [(_key_name("random", k), k, v) for k, r in ranges.items() for v in r]
                 for where, k, v in checks:
                     try:
-                        laws.load(ref, [*rset, f"{k}={toml_literal(v)}"], ctl, s_seeds[0])
+                        laws.load(ref, [*rset, _assignment(k, v, folder, origin)], ctl,
+                                  s_seeds[0])
                     except ConfigError as exc:
                         raise ConfigError(f"{where} = {show(v)} ({context}): "
                                           f"{str(exc).removeprefix('--set: ')}") from None
@@ -349,16 +390,20 @@ def load_spec(path: str | Path) -> Spec:
                         fixed = tuple(zip(grid, combo))
                         for drawn in draws:
                             ov = fixed + drawn
-                            ident = json.dumps([written, robot, ctl, seed, [list(x) for x in ov]],
-                                               separators=(",", ":"))
+                            what = [written, robot, ctl, seed, [list(x) for x in ov]]
+                            if sets:  # the ids of a sweep without --set stay as they were
+                                what.append(list(cli_sets))
+                            ident = json.dumps(what, separators=(",", ":"))
                             tid = hashlib.sha256(ident.encode()).hexdigest()[:16]
+                            assignments = (*cli_sets, *(_assignment(k, v, folder, origin)
+                                                        for k, v in ov), *rset[len(cli_sets):])
                             tasks.append(Task(len(tasks), tid, written, ref, ctl, seed, robot,
-                                              rpath, ov))
+                                              rpath, ov, assignments, tuple(sets)))
     ids = [t.id for t in tasks]
     if len(set(ids)) != len(ids):  # the same run twice (the same scenario under two spellings)
         raise ConfigError("the spec makes the same run twice (a scenario or robot listed twice "
                           "under two names?)")
-    return Spec(name=path.stem, path=path, tasks=tasks)
+    return Spec(name=path.stem, path=path, tasks=tasks[:limit])
 
 
 # -- the workers --------------------------------------------------------------------------------
@@ -962,7 +1007,7 @@ def main(args, check_recording=None, record_worst=None) -> int:
         if not (math.isfinite(worker_timeout) and 0 < worker_timeout <= 86400):
             raise ConfigError(f"--worker-timeout: must be in (0, 86400] seconds, got "
                               f"{show(worker_timeout)}")
-    spec = load_spec(args.spec)
+    spec = load_spec(args.spec, getattr(args, "overrides", ()), getattr(args, "limit", None))
     out = Path(args.out) if args.out else DEFAULT_OUT_DIR / f"{spec.name}.jsonl"
     if out.suffix != ".jsonl" or out.is_dir():
         raise ConfigError(f"--out: {str(out)!r} must be a file name ending in .jsonl")

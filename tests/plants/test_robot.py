@@ -163,10 +163,10 @@ def test_diffbot_meets_the_paper_figures_from_a_scenario_file(cli_json, tmp_path
     wheels), settles on every grade of the paper cases within 8 s to 4.2 +/- 0.05 m/s with
     final |e| <= 0.02 m/s, upright and straight (roll < 0.05 rad, drift < 0.5 m)."""
     scn = tmp_path / f"{name}-diffbot.toml"
-    scn.write_text(f'base = "{name}"\n[rover]\nrobot = "models/diffbot.urdf"\n')
+    scn.write_text(f'base = "{name}"\n[rover]\nrobot = "diffbot"\n')
     s = cli_json(str(scn), *sets(SHORT), "--no-rrd")
     assert s["converged"] and s["mass_kg"] == pytest.approx(18.9)
-    assert s["robot"] == "models/diffbot.urdf"
+    assert s["robot"] == str(REPO / "models" / "diffbot.urdf")
     assert s["wheels"] == ["left_wheel_joint", "right_wheel_joint"] and s["wheel_radius_m"] == 0.12
     for p in s["phases"]:
         if p["grade"] != 0.0:
