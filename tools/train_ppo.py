@@ -77,7 +77,7 @@ def train(args) -> dict:
         """Stops the training at the first step past the wall budget; counts the episodes."""
 
         def __init__(self, budget_s: float) -> None:
-            super().__init__()
+            super().__init__(verbose=1)
             self.budget_s, self.episodes, self.returns = budget_s, 0, []
 
         def _on_training_start(self) -> None:
@@ -90,7 +90,7 @@ def train(args) -> dict:
                     self.returns.append(float(info["episode"]["r"]))
                     if self.verbose:
                         print(f"  episode {self.episodes}: return {self.returns[-1]:.4f} "
-                              f"(-IAE - c TV T), {self.num_timesteps} steps, "
+                              f"(-IAE - c T sum|dF|), {self.num_timesteps} steps, "
                               f"{time.monotonic() - self.t0:.0f} s", flush=True)
             return time.monotonic() - self.t0 < self.budget_s
 
@@ -102,7 +102,6 @@ def train(args) -> dict:
                 policy_kwargs={"log_std_init": args.log_std_init, "net_arch": [64, 64]},
                 seed=args.train_seed, device="cpu", verbose=0)
     cb = Budget(args.budget_s)
-    cb.verbose = 1
     t0 = time.monotonic()
     model.learn(total_timesteps=10**10, callback=cb)
     wall = time.monotonic() - t0
@@ -225,7 +224,9 @@ def main(argv=None) -> int:
           f"budget; held-out seeds 0-{args.eval_seeds - 1} on {args.scenario} "
           f"(evaluated in {time.monotonic() - t0:.0f} s)\n")
     print(table)
-    print(f"command: {meta['command']}")
+    print(f"trained by: python {meta['command']}")
+    if args.eval_only:
+        print(f"evaluated by: python {' '.join(sys.argv)}")
     return 0
 
 
