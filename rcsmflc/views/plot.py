@@ -69,7 +69,8 @@ def add_parser(sub, add_scenario_args=None) -> None:
     p.add_argument("--seed", type=int, help="random seed (noise, rolling terrain)")
     p.add_argument("--robot", metavar="PATH.urdf", help="rover scenarios: drive this robot")
     p.add_argument("--out", metavar="FILE.png|FILE.svg",
-                   help="the figure (default: plots/<scenario>.png, plots/<results>-sweep.png)")
+                   help="the figure (default: plots/<scenario>-[<robot>-]<controllers>.png, "
+                        "plots/<results>-sweep.png)")
 
 
 def default_out(args) -> str:

@@ -57,11 +57,13 @@ def test_rover_plot_is_an_svg_of_the_stated_size(cli, tmp_path):
         assert label in text, label
 
 
-def test_default_out_is_plots_scenario_png(cli, tmp_path, monkeypatch):
+def test_default_out_is_plots_scenario_controllers_png(cli, tmp_path, monkeypatch):
+    """Without --out the figure is plots/<scenario>-<controllers>.png (issue 31 point 3:
+    the names carry the controllers), a PNG of PNG_SIZE_PX."""
     monkeypatch.chdir(tmp_path)
     rc, _, err = cli(["plot", "welding-step", *WELD_SHORT, "--controllers", "pid"])
     assert rc == 0, err
-    assert png_size(tmp_path / "plots" / "welding-step.png") == plot.PNG_SIZE_PX
+    assert png_size(tmp_path / "plots" / "welding-step-pid.png") == plot.PNG_SIZE_PX
 
 
 @pytest.mark.parametrize("args, field", [
