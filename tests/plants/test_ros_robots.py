@@ -288,15 +288,16 @@ def test_terrain_width_out_of_range_is_refused(refused):
 
 def test_a_run_reaching_its_time_limit_says_so_everywhere(cli, tmp_path):
     """A run stopped by rover.max_duration_s = 4 s before the end of the terrain exits 0 and
-    says "time limit at X m of 22.0 m" in the table line, in the JSON (converged false) and
-    in the recording's events/stopped."""
+    says "time limit at X m of 22.0 m (rover.max_duration_s = 4 s)" in the table line, in the
+    JSON (converged false) and in the recording's events/stopped."""
     base = ["run", "rover-uphill", "--robot", str(MODELS / "jackal_like.urdf"),
             *sets(SHORT + ["speed.target_mps=1.5", "rover.max_duration_s=4"])]
     rc, out, err = cli(base + ["--no-rrd", "--json"])
     assert rc == 0, err
     s = json.loads(out)
     assert s["converged"] is False
-    assert s["stopped"] == f"time limit at {s['distance_m']:.1f} m of 22.0 m"
+    assert s["stopped"] == (f"time limit at {s['distance_m']:.1f} m of 22.0 m "
+                            f"(rover.max_duration_s = 4 s)")
     assert 2.0 < s["distance_m"] < 22.0
     path = tmp_path / "limit.rrd"
     rc, out, err = cli(base + ["--rrd", str(path)])
