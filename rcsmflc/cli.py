@@ -576,7 +576,8 @@ def _plot(args) -> int:
     else:
         from .runs.runner import run
 
-        names = plot.controller_names(args.controllers)
+        names = plot.controller_names(args.controllers, laws.load(
+            args.scenario, args.overrides, None, args.seed, args.robot))
         scns = [laws.load(args.scenario, args.overrides, n, args.seed, args.robot)
                 for n in names]
         results = []
@@ -603,7 +604,7 @@ def _plot_out(args) -> str:
     if args.sweep is not None:
         return plot.default_out(args)
     scn = laws.load(args.scenario, args.overrides, None, args.seed, args.robot)
-    names = "_".join(plot.controller_names(args.controllers))
+    names = "_".join(plot.controller_names(args.controllers, scn))
     return str(Path("plots") / targets.default_path(scn.name, _file_tag(scn, names))
                .with_suffix(".png").name)
 
@@ -659,7 +660,8 @@ def applicable_controllers(scn) -> list[str]:
     """
     names = [n for n in ("rcsmflc", "rcsmflc-faithful") if n in controllers.names()]
     names += [n for n in controllers.names()
-              if n not in names and n != "none" and isinstance(scn.controller.get(n), dict)]
+              if n not in names and n != "none"
+              and (laws.pid_tuned(scn) if n == "pid" else isinstance(scn.controller.get(n), dict))]
     if scn.plant == "rover" and "none" in controllers.names():
         names.append("none")
     return names

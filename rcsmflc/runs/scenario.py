@@ -355,6 +355,19 @@ class MetricsSection:
 
 
 @dataclass
+class RecordingSection:
+    """How a run's recording is written (:mod:`rcsmflc.views.recording`): ``rate_hz`` bounds
+    the rows per simulated second of every series and of the 3-D poses (0 = every sample;
+    None = the recording's default, ``rcsmflc.views.recording.DEFAULT_RATE_HZ``)."""
+
+    rate_hz: float | None = None
+
+    def validate(self) -> None:
+        require(self.rate_hz is None or (math.isfinite(self.rate_hz) and self.rate_hz >= 0),
+                "rate_hz", f"must be >= 0 (0 = every sample), got {show(self.rate_hz)}")
+
+
+@dataclass
 class Scenario:
     """A validated scenario."""
 
@@ -373,6 +386,7 @@ class Scenario:
     heading: dict = field(default_factory=dict)
     controller: dict = field(default_factory=dict)
     metrics: MetricsSection = field(default_factory=MetricsSection)
+    recording: RecordingSection = field(default_factory=RecordingSection)
 
     def validate(self) -> None:
         require(0 <= self.seed <= MAX_SEED, "seed", f"must be in [0, {MAX_SEED}], got {show(self.seed)}")

@@ -61,6 +61,8 @@ from ..config import ConfigError, show
 from ..control import base as controllers
 from . import laws
 from . import scenario as scenarios
+from .metrics import judged_phases as graded
+from .metrics import nearest_rank, run_iae, run_settling, settling_summary
 from .scenario import toml_literal
 from .stops import stop_name, stop_status
 
@@ -870,34 +872,6 @@ def execute(pool, tasks: list[Task], on_line) -> None:
 
 
 # -- the summary ----------------------------------------------------------------------------------
-def _rank(values: list[float], q: float) -> float | None:
-    """Nearest-rank percentile (no interpolation: exact with infinities)."""
-    if not values:
-        return None
-    v = sorted(values)
-    return v[max(0, math.ceil(q * len(v)) - 1)]
-
-
-def graded(result: dict) -> list[dict]:
-    """The phases judged: on the rover those after the first (flat) one, all elsewhere."""
-    ph = result["phases"]
-    return ph[1:] if result.get("plant") == "rover" and len(ph) > 1 else ph
-
-
-def run_settling(result: dict) -> float:
-    """A run's settling time over its graded phases: the slowest; inf if one never settles."""
-    ts = [p["settling_time_s"] for p in graded(result)]
-    return math.inf if any(t is None for t in ts) else max(ts, default=0.0)
-
-
-def run_iae(result: dict) -> float:
-    return sum(p["iae"] for p in graded(result))
-
-
-def _finite(x: float | None) -> float | None:
-    return None if x is None or not math.isfinite(x) else x
-
-
 def summarize(lines: list[dict], order: list[str]) -> dict:
     """Per controller: runs, failed, converged (count and fraction of runs: a failed run has
     not converged), settling over graded phases (median, p95, max: nearest rank over the
@@ -915,12 +889,9 @@ def summarize(lines: list[dict], order: list[str]) -> dict:
         out[name] = {
             "runs": len(rows), "failed": len(rows) - len(ok), "converged": conv,
             "converged_fraction": conv / len(rows),
-            "settling_median_s": _finite(_rank(settle, 0.5)),
-            "settling_p95_s": _finite(_rank(settle, 0.95)),
-            "settling_max_s": _finite(_rank(settle, 1.0)),
-            "unsettled": sum(math.isinf(s) for s in settle),
+            **settling_summary(settle),
             "final_abs_error_max": max(fin) if fin else None,
-            "iae_median": _rank([run_iae(r) for r in ok], 0.5),
+            "iae_median": nearest_rank([run_iae(r) for r in ok], 0.5),
         }
     return out
 
