@@ -80,7 +80,9 @@ def run(scenario: str | Path, controller: str | None = None,
     seed : int, optional
         The scenario's seed (noise, random terrain).
     robot : str or Path, optional
-        Rover scenarios: another robot (``.urdf``, ``.xacro``, ``.xml``).
+        Rover scenarios: another robot, a shipped one's name (``"jackal_like"``, see
+        ``rcsmflc robots``) or a path (``.urdf``, ``.xacro``, ``.xml``) taken from the
+        working directory, as ``--robot`` is.
     rrd : str or Path, optional
         Also write the Rerun recording there; none is written without it.
 
@@ -108,7 +110,7 @@ def run(scenario: str | Path, controller: str | None = None,
 
         path = targets.check_path(rrd)
     scn = load(str(scenario), sets, controller, seed,
-               None if robot is None else os.path.abspath(robot))
+               None if robot is None else str(robot))
     result = run_scenario(scn, bodies=path is not None)
     if path is not None:
         from .views import recording

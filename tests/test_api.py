@@ -78,3 +78,16 @@ def test_importing_the_package_loads_no_physics_and_no_viewer():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
                          env={**os.environ})
     assert out.stdout.strip() == "[]"
+
+
+def test_run_finds_a_shipped_robot_by_name_from_any_folder(tmp_path, monkeypatch):
+    """``rcsmflc.run(..., robot="jackal_like")`` drives the shipped Jackal-like URDF from a
+    folder of the user's own, as ``--robot jackal_like`` does; a missing relative path is
+    refused naming the folder it was looked for in."""
+    monkeypatch.chdir(tmp_path)
+    short = {"speed.target_mps": 1.5, **{f"terrain.segments.{i}.length_m": 10 for i in range(3)}}
+    res = rcsmflc.run("rover-uphill", robot="jackal_like", overrides=short)
+    assert res.summary["robot"].endswith("models/jackal_like.urdf")
+    assert res.summary["distance_m"] == pytest.approx(30, abs=0.5)
+    with pytest.raises(ConfigError, match=f"in {tmp_path}"):
+        rcsmflc.run("rover-uphill", robot="mybot.urdf")

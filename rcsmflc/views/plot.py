@@ -67,7 +67,8 @@ def add_parser(sub, add_scenario_args=None) -> None:
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                    help="override a scenario field by its dotted key (repeatable)")
     p.add_argument("--seed", type=int, help="random seed (noise, rolling terrain)")
-    p.add_argument("--robot", metavar="PATH.urdf", help="rover scenarios: drive this robot")
+    p.add_argument("--robot", metavar="NAME|PATH.urdf",
+                   help="rover scenarios: drive this robot (a shipped one's name, or a path)")
     p.add_argument("--out", metavar="FILE.png|FILE.svg",
                    help="the figure (default: plots/<scenario>-[<robot>-]<controllers>.png, "
                         "plots/<results>-sweep.png)")
