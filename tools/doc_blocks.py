@@ -41,6 +41,7 @@ RTOL = 0.02
 ATOL = 1e-4
 #: the tools whose blocks take seconds, not minutes: the suite reruns these
 CHEAP = ("tools/robots_table.py", "tools/rulebase_results.py", "tools/results_table.py",
+         "tools/heading_table.py",
          "tools/against_pi.py --part gap")
 
 _NUMBER = re.compile(r"[-+−]?(?:\d+\.\d*|\.\d+|\d+)(?:[eE][-+]?\d+)?")
