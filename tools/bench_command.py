@@ -7,13 +7,19 @@ Runs the command ``repeats`` times in an empty temporary folder (as a user would
 the stepping loop's own ``wall_time_s`` (the run's ``--json``), and their ratio.  SPEC §5
 asks for the whole command under about 2x its stepping loop (imports, building the world,
 the metrics and the recording are the rest); issue 26 for at most 1.2 s on rover-uphill on
-its 2-core machine.  ``--check`` exits 1 when the ratio is above 2.
+its 2-core machine.  ``--check`` exits 1 when the ratio is above 2 or the command above 1.2 s.
+
+One uncounted run comes first, with bytecode writing allowed even where the environment
+forbids it (``PYTHONDONTWRITEBYTECODE``, set on this project's machines): a user's second
+command reads the compiled modules the first wrote; without them every command recompiles
+about 580 modules (0.3 s here), which measures the environment, not the command.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import statistics
 import subprocess
 import sys
@@ -22,13 +28,17 @@ import time
 
 #: the whole command against its stepping loop (SPEC §5: "under about 2x")
 RATIO_GOAL = 2.0
+#: the whole command on rover-uphill (issue 26)
+COMMAND_GOAL_S = 1.2
+#: as a user's shell: compiled modules written once and read after
+ENV = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
 
 
 def once(scenario: str, folder: str) -> tuple[float, float]:
     """Wall seconds of one command, and its stepping loop's (from its own --json)."""
     t0 = time.perf_counter()
     out = subprocess.run([sys.executable, "-m", "rcsmflc.cli", "run", scenario, "--json"],
-                         capture_output=True, text=True, cwd=folder, check=True)
+                         capture_output=True, text=True, cwd=folder, check=True, env=ENV)
     wall = time.perf_counter() - t0
     return wall, json.loads(out.stdout)["wall_time_s"]
 
@@ -42,6 +52,7 @@ def main(argv: list[str] | None = None) -> int:
                     help=f"exit 1 when the command takes more than {RATIO_GOAL}x its loop")
     args = ap.parse_args(argv)
     with tempfile.TemporaryDirectory() as folder:
+        once(args.scenario, folder)  # uncounted: writes the compiled modules
         rounds = [once(args.scenario, folder) for _ in range(args.repeats)]
     whole = statistics.median(w for w, _ in rounds)
     loop = statistics.median(s for _, s in rounds)
@@ -53,10 +64,11 @@ def main(argv: list[str] | None = None) -> int:
     else:
         print(f"rcsmflc run {args.scenario} (recording written), median of {args.repeats}: "
               f"{whole:.3f} s; its stepping loop {loop:.3f} s; ratio {whole / loop:.2f} "
-              f"(goal <= {RATIO_GOAL})")
-    if args.check and whole / loop > RATIO_GOAL:
-        print(f"bench_command: {whole / loop:.2f}x the stepping loop, above {RATIO_GOAL}",
-              file=sys.stderr)
+              f"(goals: <= {COMMAND_GOAL_S} s, ratio <= {RATIO_GOAL})")
+    failed = [f"{whole / loop:.2f}x the stepping loop, above {RATIO_GOAL}"] * (whole / loop > RATIO_GOAL)
+    failed += [f"{whole:.3f} s, above {COMMAND_GOAL_S} s"] * (whole > COMMAND_GOAL_S)
+    if args.check and failed:
+        print(f"bench_command: {'; '.join(failed)}", file=sys.stderr)
         return 1
     return 0
 
