@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 import os
 import time
+from bisect import bisect_right
 from collections.abc import Mapping
 from pathlib import Path
 
@@ -35,6 +36,10 @@ from .finish import finish
 OBSERVATION = ("error_mps", "error_rate_mps2", "setpoint_mps", "setpoint_rate_mps2",
                "last_action_n", "imu_pitch_rad", "saturation")
 ACTIONS = ("adaptive", "total")
+_NDARRAY = np.ndarray
+#: the grade is looked up only outside the stretch of constant grade the chassis was last in;
+#: inside it by this margin, the lookup's own result is that stretch's grade exactly
+_STRETCH_MARGIN_M = 1e-6
 
 
 class _Action(Controller):
@@ -96,10 +101,14 @@ class _Episode:
         #: the run's stepping loop (rcsmflc.runs.rover_run.RoverLoop), made at the first step:
         #: a ControllerPolicy binds its law after reset()
         self.loop = None
-        self.k = 0
         self.done = False
         self.summary = None
         self.result = None
+
+    @property
+    def k(self) -> int:
+        """Physics steps taken."""
+        return 0 if self.loop is None else self.loop.k
 
     def start(self) -> RoverLoop:
         """The episode's stepping loop, from the plant's state at reset."""
@@ -198,6 +207,8 @@ class RoverSpeedEnv(gym.Env):
             self._renderer = self._make_renderer(p.model)
         self.episode_id = 0
         self._ep = None
+        #: the episode's generator's send (:meth:`_steps`); None before reset and after the end
+        self._send = None
 
     # -- the scenario ---------------------------------------------------------------------
     def scenario(self, controller: str | None = None, seed: int | None = None):
@@ -247,49 +258,117 @@ class RoverSpeedEnv(gym.Env):
         self.episode_id += 1
         obs = plant.reset(scn.seed)
         ep.y, ep.x = obs.y, obs.position_m
-        speed = scn.speed
-        ep.v_target, ep.ramp_s = speed.target_mps, speed.ramp_s
-        ep.a_ramp = ep.v_target / ep.ramp_s
-        ep.dt_s = plant.dt_s
-        ep.last_action = 0.0
         ep.de = Differentiator(self.period_s, scn.hybrid.derivative_filter_s)
-        ep.blend = [float(b) - plant.front_contact_m for b in plant.profile.blend_starts_m]
-        ep.names = segment_names(scn, plant)
-        ep.phase = 0
-        ep.grade_at, ep.pose_view = plant.profile.grade_at, plant.pose_view
-        return self._observe(ep)
+        steps = self._steps(ep)
+        out = next(steps)
+        self._send = steps.send
+        return out
 
-    def _observe(self, ep: _Episode) -> tuple[np.ndarray, dict]:
-        """The observation and the info at the episode's present step (one call: it runs
-        once per step)."""
-        k = ep.k
-        t = k * ep.dt_s
-        if t < ep.ramp_s:  # the set-point as the run's loop has it (RoverLoop.set_point)
-            a_d = ep.a_ramp
-            v_d = a_d * t
-        else:
-            v_d, a_d = ep.v_target, 0.0
-        ep.v_d = v_d  # the next step's first |e| is against it
-        e = ep.y - v_d
-        sat = ep.plant.speed_clipped if ep.total else ep.hyb.saturation
-        # the chassis pitch (nose up +) from the IMU's orientation: asin of R[2,0]
-        _, _, _, qw, qx, qy, qz = ep.pose_view.tolist()
-        s_pitch = 2.0 * (qx * qz - qw * qy)
-        pitch = math.asin(-1.0 if s_pitch < -1.0 else 1.0 if s_pitch > 1.0 else s_pitch)
-        x = ep.x
-        blend = ep.blend
-        i = ep.phase
-        while i + 1 < len(blend) and x >= blend[i + 1]:
-            i += 1
-        ep.phase = i
-        return (np.array((e, ep.de(e), v_d, a_d, ep.last_action, pitch, sat)),
-                {"grade": ep.grade_at(x), "phase": ep.names[i], "t_s": t, "x_m": x})
+    def _steps(self, ep: _Episode):
+        """The episode as a generator: it yields the first observation and info, then is sent
+        each step's checked action and yields the step's result, until the episode's end.
+
+        One generator, not a method per step reading the episode's attributes: the names it
+        needs are bound once, its state stays in its locals, and an environment step, one
+        physics step by default, is otherwise about half bookkeeping."""
+        plant, hyb, scn = ep.plant, ep.hyb, ep.scn
+        total, every, period_s, cost = ep.total, self.every, self.period_s, self.action_cost
+        dt = plant.dt_s
+        v_target, ramp_s = scn.speed.target_mps, scn.speed.ramp_s
+        a_ramp = v_target / ramp_s
+        de = ep.de.__call__
+        # the IMU's orientation (w, x, y, z) as a memoryview: unpacked faster than a tolist()
+        quat, asin = memoryview(plant.pose_view)[3:], math.asin
+        # the observation written into a buffer through a memoryview and copied out: after a
+        # physics step (the caches cold) a third cheaper than an array made from a tuple, and
+        # still the step's largest single cost after the physics
+        buf = np.empty(len(OBSERVATION))
+        obs_mv, copy = memoryview(buf), buf.copy
+        # phases by the foremost contact, as the run enters them
+        blend = [float(b) - plant.front_contact_m for b in plant.profile.blend_starts_m]
+        names, phase = segment_names(scn, plant), 0
+        next_blend = blend[1] if len(blend) > 1 else math.inf
+        # the true grade: the profile's lookup outside the constant stretch last found
+        profile = plant.profile
+        grade_at, grades = profile.grade_at, profile.grades.tolist()
+        stretches = profile.constant_stretches_m(_STRETCH_MARGIN_M)
+        los = [lo for lo, _ in stretches]
+        g_lo, g_hi, g_in = math.inf, -math.inf, 0.0
+        k, y, x, last, reward, loop, stop, end = 0, ep.y, ep.x, 0.0, 0.0, None, None, False
+        while True:
+            # the observation at step k; the set-point as the run's loop has it
+            t = k * dt
+            if t < ramp_s:
+                a_d = a_ramp
+                v_d = a_d * t
+            else:
+                v_d, a_d = v_target, 0.0
+            e = y - v_d
+            sat = plant.speed_clipped if total else hyb.saturation
+            # the chassis pitch (nose up +) from the IMU's orientation: asin of R[2,0]
+            qw, qx, qy, qz = quat
+            s_pitch = 2.0 * (qx * qz - qw * qy)
+            pitch = asin(-1.0 if s_pitch < -1.0 else 1.0 if s_pitch > 1.0 else s_pitch)
+            if x >= next_blend:
+                while phase + 1 < len(blend) and x >= blend[phase + 1]:
+                    phase += 1
+                next_blend = blend[phase + 1] if phase + 1 < len(blend) else math.inf
+            if g_lo <= x <= g_hi:
+                grade = g_in
+            else:
+                grade = grade_at(x)
+                j = bisect_right(los, x) - 1
+                if j >= 0 and x <= stretches[j][1]:
+                    g_lo, g_hi, g_in = stretches[j][0], stretches[j][1], grades[j]
+            obs_mv[0], obs_mv[1], obs_mv[2], obs_mv[3] = e, de(e), v_d, a_d
+            obs_mv[4], obs_mv[5], obs_mv[6] = last, pitch, sat
+            obs = copy()
+            info = {"grade": grade, "phase": names[phase], "t_s": t, "x_m": x}
+            if loop is None:  # reset: the loop is made at the first step (a policy binds its
+                f = yield obs, info  # law after reset)
+                loop = ep.start()
+                advance, rows, act, set_point = (loop.advance, loop.rec.rows, ep.act,
+                                                 loop.set_point)
+            elif stop is not None or end:
+                break
+            else:
+                f = yield obs, reward, False, False, info
+            act.value = f
+            stop = None
+            try:
+                end = advance(every)
+            except STOPS[1:] as exc:  # a plant fault (or a float error): the episode ends
+                stop, end = exc, False
+            # the period's |e| (true speed) from the rows the loop recorded; the first step's
+            # set-point is the last observation's
+            k1 = loop.k
+            abs_e = 0.0
+            if k1 > k:
+                abs_e = abs(rows[k][1] - v_d)
+                if k1 > k + 1:  # a period of several physics steps
+                    for i in range(k + 1, k1):
+                        abs_e += abs(rows[i][1] - set_point(i))
+            k, y, x = k1, loop.y, loop.x
+            reward = -abs_e * dt - cost * abs(f - last) * period_s
+            last = f
+        # the episode's end: its wall time from its first step to its last (a clock read per
+        # step would cost a tenth of one here)
+        loop.wall_s = time.perf_counter() - ep.wall0
+        ep.done = True
+        self._send = None
+        ep.result = finish(ep, stop)
+        info["summary"] = ep.summary = ep.result.summary
+        if stop is not None:
+            info["fault"] = str(stop)
+        if self._rrd is not None:
+            from ..views import recording
+
+            recording.write([ep.result], self._rrd)
+        terminated = stop is not None
+        yield obs, reward, terminated, end and not terminated, info
 
     def _check_action(self, action) -> float:
-        if type(action) is np.ndarray and action.shape == (1,):  # the common case, fast
-            f = action.item()
-            if self._lo <= f <= self._hi:
-                return f
+        """The action as a float, or a ValueError naming it (NaN fails both bounds)."""
         try:
             a = np.asarray(action, dtype=np.float64)
         except (TypeError, ValueError):
@@ -306,47 +385,19 @@ class RoverSpeedEnv(gym.Env):
         return f
 
     def step(self, action):
-        ep = self._ep
-        if ep is None or ep.done:
+        send = self._send
+        if send is None:
             raise RuntimeError("call reset() before step(): " + (
-                "no episode yet" if ep is None else "the episode has ended"))
-        f = self._check_action(action)
-        loop = ep.loop if ep.loop is not None else ep.start()
-        ep.act.value = f
-        k0 = loop.k
-        stop = None
-        try:
-            end = loop.advance(self.every)
-        except STOPS[1:] as exc:  # a plant fault (or a float error): the episode ends
-            stop, end = exc, False
-        k = ep.k = loop.k
-        ep.y, ep.x = loop.y, loop.x
-        # the period's |e| (true speed) from the rows the loop recorded; the first step's
-        # set-point is the last observation's
-        abs_e = 0.0
-        if k > k0:
-            rows = loop.rec.rows
-            abs_e = abs(rows[k0][1] - ep.v_d)
-            for i in range(k0 + 1, k):
-                abs_e += abs(rows[i][1] - loop.set_point(i))
-        reward = -abs_e * ep.dt_s - self.action_cost * abs(f - ep.last_action) * self.period_s
-        ep.last_action = f
-        obs, info = self._observe(ep)
-        terminated = stop is not None
-        if terminated or end:
-            # the episode's wall time from its first step to its last (a clock read per step
-            # would cost a tenth of one here)
-            loop.wall_s = time.perf_counter() - ep.wall0
-            ep.done = True
-            ep.result = finish(ep, stop)
-            info["summary"] = ep.summary = ep.result.summary
-            if stop is not None:
-                info["fault"] = str(stop)
-            if self._rrd is not None:
-                from ..views import recording
-
-                recording.write([ep.result], self._rrd)
-        return obs, float(reward), terminated, end and not terminated, info
+                "no episode yet" if self._ep is None else "the episode has ended"))
+        # the common case, an array of shape (1,) within the Box, in scalar float math (ndim
+        # and size: no tuple made, as for shape)
+        if type(action) is _NDARRAY and action.ndim == 1 and action.size == 1:
+            f = action.item()
+            if not self._lo <= f <= self._hi:  # NaN and +-inf too
+                f = self._check_action(action)
+        else:
+            f = self._check_action(action)
+        return send(f)
 
     def render(self):
         """``"rgb_array"``: the scene now as an (H, W, 3) uint8 frame; ``"rerun"``: nothing

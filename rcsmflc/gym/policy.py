@@ -15,6 +15,7 @@ from ..runs.rover_run import build_hybrid
 from .env import OBSERVATION, RoverSpeedEnv
 
 _E, _VD, _SAT = (OBSERVATION.index(n) for n in ("error_mps", "setpoint_mps", "saturation"))
+_empty = np.empty
 
 
 class ControllerPolicy:
@@ -49,6 +50,8 @@ class ControllerPolicy:
 
     def _build(self) -> None:
         env = self._env
+        if env is None:
+            raise RuntimeError("ControllerPolicy: bind(env) first (or give env=)")
         ep = env.episode
         scn = env.scenario(self.name, ep.scn.seed)
         self.ctl = build_hybrid(scn, ep.plant).adaptive
@@ -58,13 +61,13 @@ class ControllerPolicy:
         self._episode = env.episode_id
 
     def __call__(self, obs) -> np.ndarray:
-        if self._env is None:
-            raise RuntimeError("ControllerPolicy: bind(env) first (or give env=)")
-        if self._episode != self._env.episode_id:
+        env = self._env
+        if env is None or self._episode != env.episode_id:
             self._build()
         # as Python floats: numpy scalars would make every operation of the law several
         # times dearer, and its state numpy scalars from then on
         o = obs.tolist()
         v_d = o[_VD]
-        u = self._update(o[_E] + v_d, v_d, 0.0, int(o[_SAT]))
-        return np.array((u,))
+        a = _empty(1)  # a fresh array filled: half the cost of np.array((u,))
+        a[0] = self._update(o[_E] + v_d, v_d, 0.0, int(o[_SAT]))
+        return a

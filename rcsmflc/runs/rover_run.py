@@ -289,7 +289,7 @@ def _resolved_gains(ctl, raw: dict) -> dict:
 
 class RoverLoop:
     """The rover's stepping loop, stepped from outside: :func:`run_rover` drives it to the end
-    in one :meth:`advance`, the Gymnasium environment (:mod:`rcsmflc.gym`) one control period
+    in one :attr:`advance`, the Gymnasium environment (:mod:`rcsmflc.gym`) one control period
     per step.  One physics step: the set-point, the speed law, the heading loop at its rate,
     the plant, the trace's row (and the law's inspection when it acted), a pose at the pose
     rate.
@@ -311,8 +311,15 @@ class RoverLoop:
     progress : callable, optional
         Called with the share of the profile driven, once a simulated second.
 
-    After an :meth:`advance`, ``k`` is the number of steps taken, ``y`` and ``x`` the last
-    measurement, ``rec`` / ``h_rec`` the speed loop's and the heading loop's samples.
+    Attributes
+    ----------
+    advance : callable
+        ``advance(steps) -> bool``: take up to ``steps`` physics steps; True once the run has
+        ended (the chassis past the profile's end, or the time limit).  A plant fault (or
+        Ctrl-C) propagates and ends the loop, its state kept as of the last whole step.
+    k, y, x
+        After an :attr:`advance`: the number of steps taken, the last measurement (speed,
+        position); ``rec`` / ``h_rec`` hold the speed loop's and the heading loop's samples.
     """
 
     def __init__(self, scn: Scenario, plant: RoverPlant, hyb, inspect: Controller,
@@ -340,21 +347,22 @@ class RoverLoop:
         self.k = 0
         self.y, self.x = y, x_m
         self.wall_s = 0.0
-        self._advance = self._loop(inspect, progress)
+        # the generator's send, not a method calling it: the environment advances once a
+        # physics step, and a call layer and the loop's state saved and restored per call
+        # would be a tenth of its step
+        steps = self._loop(inspect, progress)
+        next(steps)
+        self.advance = steps.send
 
     def set_point(self, k: int) -> float:
         """The desired speed at step ``k``, m/s (computed as the loop does)."""
         t = k * self.dt_s
         return self.a_ramp * t if t < self.ramp_s else self.v_target
 
-    def advance(self, steps: int) -> bool:
-        """Take up to ``steps`` physics steps; True once the run has ended (the chassis past
-        the profile's end, or the time limit).  A plant fault (or Ctrl-C) propagates, the
-        loop's state kept as of the last whole step."""
-        return self._advance(steps)
-
     def _loop(self, ctl: Controller, progress):
-        """The stepping loop as a closure over bound names: it runs once per physics step."""
+        """The stepping loop as a generator over bound names (it runs once per physics step):
+        sent a number of steps, it takes them and yields whether the run has ended; its state
+        stays in its own locals from one advance to the next."""
         plant, hyb, heading, h_every, bodies = (self.plant, self.hyb, self.heading,
                                                 self.h_every, self.bodies)
         dt, ramp_s, a_ramp, v_target = self.dt_s, self.ramp_s, self.a_ramp, self.v_target
@@ -370,19 +378,17 @@ class RoverLoop:
                                                   h_rec.rows.append, h_rec.snap, h_rec.rows)
             h_update, lateral, yaw, yaw_rate = (heading.update, plant.lateral_m,
                                                 plant.heading_rad, plant.yaw_rate_rad_s)
-        # what carries over from one advance to the next; the next steps at which the heading
-        # loop acts (-1: never) and a pose is sampled: one comparison per step each, no modulo
-        delta_c, h_next_c, pose_next_c = 0.0, 0 if heading is not None else -1, 0
-        last_c, h_last_c = rec.last_events, h_rec.last_events if h_rec is not None else 0
-
-        def advance(steps: int) -> bool:
-            nonlocal delta_c, h_next_c, pose_next_c, last_c, h_last_c
-            # in locals while stepping (the loop's reads are the fastest there)
-            k, y, x = self.k, self.y, self.x
-            delta, h_next, pose_next, last_events, h_last = (delta_c, h_next_c, pose_next_c,
-                                                             last_c, h_last_c)
-            stop = min(k + steps, max_steps)
-            try:
+        k, y, x = self.k, self.y, self.x
+        # the next steps at which the heading loop acts (-1: never) and a pose is sampled: one
+        # comparison per step each, no modulo
+        delta, h_next, pose_next = 0.0, 0 if heading is not None else -1, 0
+        last_events, h_last = rec.last_events, h_rec.last_events if h_rec is not None else 0
+        end = False
+        try:
+            while True:
+                stop = k + (yield end)
+                if stop > max_steps:
+                    stop = max_steps
                 while k < stop and x < x_end:
                     t = k * dt
                     if t < ramp_s:
@@ -413,18 +419,14 @@ class RoverLoop:
                         if progress is not None and len(pose_k) % PROGRESS_EVERY_POSES == 0:
                             progress(x / x_end)
                     k += 1
+                self.k, self.y, self.x = k, y, x
                 end = k >= max_steps or x >= x_end
                 if end:
                     # the plant reads MuJoCo's warnings and the tilt every few steps: the
                     # last ones too
                     plant.check_state()
-                return end
-            finally:
-                self.k, self.y, self.x = k, y, x
-                delta_c, h_next_c, pose_next_c, last_c, h_last_c = (delta, h_next, pose_next,
-                                                                     last_events, h_last)
-
-        return advance
+        finally:  # a fault, or Ctrl-C, mid-advance
+            self.k, self.y, self.x = k, y, x
 
     def trim(self) -> None:
         """After a stop mid-step: the pose samples kept are those of steps in the trace."""
