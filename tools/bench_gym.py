@@ -1,13 +1,14 @@
 """The cost of one rcsmflc/RoverSpeed-v0 step (through gym.make) against one step of
 ``rcsmflc run`` on the same scenario (issue 30's target: at most 1.3x).
 
-    python tools/bench_gym.py [--scenario rover-uphill] [--repeats 5] [--check]
+    python tools/bench_gym.py [--scenario rover-uphill] [--repeats 10] [--wrappers] [--check]
 
 Two pairs: the zero action against a run with adaptive term ``none``, and
 ControllerPolicy("rcsmflc") against a run of ``rcsmflc`` (the law's own cost in both).  An
 env's step is ``env.step(policy(obs))`` in a plain Python loop; a run's step is that of
 :class:`rcsmflc.runs.rover_run.RoverLoop`, the loop ``rcsmflc run`` drives (with cyclic GC
-off, as ``run_rover`` has it).
+off, as ``run_rover`` has it; the env's loop runs with it on, as a user's does: its
+collections cost about 0.1 us a step).
 
 Both episodes are cut into chunks of ``--chunk`` physics steps, timed each (process time:
 the time this process ran, not the time other jobs took from it), the last chunk (the env's
@@ -16,11 +17,18 @@ holds the episode's end, its summary) left out; over the
 sums compared: a chunk covers the same stretch of the same episode in both, and a slow spell
 of this shared machine (other jobs on its two cores) only lengthens the chunks it hits,
 which another round then runs faster.  ``--check`` exits 1 when a ratio is above 1.3.
+
+The environment is what ``gym.make`` gives: the registration leaves out Gymnasium's
+OrderEnforcing and PassiveEnvChecker wrappers (the environment enforces reset-before-step
+and checks its actions itself; a test runs ``check_env`` on it), so it is the bare
+:class:`~rcsmflc.gym.RoverSpeedEnv`.  ``--wrappers`` measures it inside both wrappers, as
+Gymnasium's default registration would make it.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 import time
 from pathlib import Path
@@ -95,14 +103,20 @@ def compare(env, policy, scenario: str, controller: str, repeats: int, chunk: in
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scenario", default="rover-uphill")
-    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--repeats", type=int, default=10,
+                    help="rounds, env and run alternating; each chunk's best is kept")
     ap.add_argument("--chunk", type=int, default=500, help="physics steps per timed chunk")
+    ap.add_argument("--wrappers", action="store_true",
+                    help="the env inside Gymnasium's OrderEnforcing and PassiveEnvChecker")
     ap.add_argument("--check", action="store_true", help=f"exit 1 above {RATIO_GOAL}x")
     args = ap.parse_args(argv)
-    env = gym.make(rg.ENV_ID, scenario=args.scenario)
+    spec = gym.spec(rg.ENV_ID)
+    if args.wrappers:
+        spec = dataclasses.replace(spec, order_enforce=True, disable_env_checker=False)
+    env = gym.make(spec, scenario=args.scenario)
     zero = np.zeros(1)
-    print(f"{args.scenario}: us per physics step, each {args.chunk}-step chunk's best of "
-          f"{args.repeats}")
+    print(f"{args.scenario}: {env}, us per physics step, each {args.chunk}-step chunk's best "
+          f"of {args.repeats}")
     worst = 0.0
     for label, policy, ctl in (("zero action / none", lambda _o: zero, "none"),
                                ("ControllerPolicy('rcsmflc') / rcsmflc",

@@ -107,6 +107,28 @@ def test_info_carries_the_true_grade_and_phase():
     assert info["phase"] == "uphill-10%" and info["grade"] == pytest.approx(0.10)
 
 
+@pytest.mark.parametrize("scenario, overrides", [
+    ("rover-uphill", SHORT),
+    ("rover-rolling", {"terrain.rolling_length_m": 40.0, "rover.max_duration_s": 6.0}),
+])
+def test_info_grade_is_the_profiles_at_every_step(scenario, overrides):
+    """info's grade, looked up only where the chassis leaves a stretch of constant grade, is
+    the profile's grade at info's x_m at every step, blends included (to 1e-12)."""
+    env = make(scenario=scenario, overrides=overrides)
+    env.reset(seed=4)
+    grade_at = env.unwrapped.episode.plant.profile.grade_at
+    seen, blends = 0, 0
+    while True:
+        _, _, terminated, truncated, info = env.step(np.zeros(1))
+        g = grade_at(info["x_m"])
+        assert info["grade"] == pytest.approx(g, abs=1e-12)
+        seen += 1
+        blends += g not in env.unwrapped.episode.plant.profile.grades
+        if terminated or truncated:
+            break
+    assert seen > 1000 and blends > 10  # the episode crossed blends, not only flat stretches
+
+
 def test_seed_drives_noise_as_the_run_seed_does():
     """reset(seed) seeds the speed noise: the same seed gives the same observations, another
     seed others."""
@@ -161,10 +183,11 @@ def test_bad_arguments_name_themselves(kwargs, name):
         make(**kwargs)
 
 
-@pytest.mark.parametrize("action", [np.array([1e6]), np.array([math.nan]), np.zeros(2)])
+@pytest.mark.parametrize("action", [np.array([1e6]), np.array([math.nan]), np.array([-math.inf]),
+                                    np.zeros(2), np.zeros((1, 1)), [math.nan], "x"])
 def test_bad_action_raises_and_reaches_no_motor(action):
-    """An action outside the Box, NaN or of the wrong shape raises a ValueError naming
-    `action`, and the plant is not stepped."""
+    """An action outside the Box, NaN, inf, of the wrong shape or not a number raises a
+    ValueError naming `action`, and the plant is not stepped."""
     env = make()
     env.reset(seed=0)
     env.step(np.zeros(1))
