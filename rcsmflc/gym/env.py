@@ -28,7 +28,7 @@ from ..control.hybrid import Hybrid
 from ..plants.robot import RobotError
 from ..runs import laws
 from ..runs.rover_run import RoverLoop, build_heading, build_plant, segment_names
-from ..runs.scenario import toml_literal
+from ..runs.scenario import resolve_path, toml_literal
 from ..runs.trace import STOPS
 from .finish import finish
 
@@ -166,7 +166,10 @@ class RoverSpeedEnv(gym.Env):
             raise ConfigError(f"overrides: expected a mapping or a list of 'key=value', got "
                               f"{type(overrides).__name__}")
         self._ref = str(scenario)
-        self._robot = None if robot is None else os.path.abspath(robot)
+        # a name or a path taken from the working directory now, as --robot is (a later
+        # chdir does not move it); a missing one is refused here, naming the folder
+        self._robot = None if robot is None else str(resolve_path(
+            str(robot), Path.cwd(), "on the command line", "rover.robot"))
         self.action_mode = action
         self.action_cost = float(action_cost)
         self.render_mode = render_mode

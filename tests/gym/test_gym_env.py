@@ -226,3 +226,21 @@ def test_rgb_array_renders_or_says_why_not():
     env.reset(seed=0)
     frame = env.render()
     assert frame.ndim == 3 and frame.shape[2] == 3
+
+
+def test_a_shipped_robot_is_found_by_name_and_a_missing_path_names_its_folder(tmp_path,
+                                                                              monkeypatch):
+    """``robot="jackal_like"`` drives the shipped Jackal-like URDF from a folder of one's own
+    (its action Box is that robot's force limit, not the rover's), and a relative path that
+    does not exist is refused at ``gym.make`` naming the working directory it was taken from."""
+    monkeypatch.chdir(tmp_path)
+    jackal = make(robot="jackal_like", overrides={**SHORT, "speed.target_mps": 1.5})
+    rover = make()
+    # four 6 N m motors on 0.098 m wheels, not the rover's 213 N
+    assert jackal.action_space.high[0] == pytest.approx(4 * 6.0 / 0.098, rel=1e-9)
+    assert rover.action_space.high[0] == pytest.approx(213.3, abs=0.1)
+    jackal.reset(seed=0)
+    _, _, terminated, _, _ = jackal.step(np.zeros(1))
+    assert not terminated
+    with pytest.raises(ConfigError, match=str(tmp_path)):
+        make(robot="mybot.urdf")
