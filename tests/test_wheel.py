@@ -71,8 +71,9 @@ def _build_wheel(tmp: Path) -> Path:
 
 @pytest.mark.slow
 def test_an_installed_wheel_runs_the_shipped_scenarios_and_robots_from_an_empty_folder(tmp_path):
-    """Installed from the wheel (which carries the Apache-2.0 LICENSE) into a fresh venv, rcsmflc finds every shipped scenario, robot,
-    mesh and rule base inside the installed package: `rcsmflc list` lists them and runs of the
+    """Installed from the wheel (which carries the Apache-2.0 LICENSE) into a fresh venv,
+    rcsmflc finds every shipped scenario, robot, mesh and rule base inside the installed
+    package: `rcsmflc list` lists them and runs of the
     rover (MJCF, and a URDF with a package:// mesh), welding and the rule base succeed from an
     empty folder, writing only the recording asked for."""
     wheel = _build_wheel(tmp_path)

@@ -100,7 +100,7 @@ def differences(quoted: str, fresh: str) -> list[str]:
     qw, qn = _split(quoted)
     fw, fn = _split(fresh)
     if qw != fw:
-        for i, (a, b) in enumerate(zip(qw, fw)):
+        for a, b in zip(qw, fw):
             if a != b:
                 return [f"text differs: {a!r} quoted, {b!r} printed"]
         return [f"text differs: {len(qw)} pieces quoted, {len(fw)} printed"]

@@ -576,7 +576,8 @@ def write(results: Sequence[RunResult], path: Path | None, viewers: Viewers | No
     """Send one run (``names`` None) or a comparison to ``path`` and/or live viewers.
 
     ``rate_hz`` bounds the rows per simulated second of every series and of the poses
-    (0: every sample); None (default): the first run's :func:`rate_of`.
+    (0: every sample); None (default): the first run's :func:`rate_of`, shared among the
+    runs of a comparison (each gets ``rate / len(results)``).
 
     The file is written to a hidden temporary file beside ``path`` and renamed once Rerun
     has flushed and closed it; on any exception (Ctrl-C included) the temporary file is
@@ -607,6 +608,10 @@ def write(results: Sequence[RunResult], path: Path | None, viewers: Viewers | No
                    extra_tabs=[item.view() for item in first.attachments])
     rid = str(uuid.uuid4())
     rate = rate_of(first) if rate_hz is None else float(rate_hz)
+    if names and rate_hz is None:
+        # a comparison holds one run per controller: the rate is shared among them, so a
+        # recording's size stays what one run's would be (the 5000-row floor is per series)
+        rate /= len(results)
     strict = rr.strict_mode()
     rr.set_strict_mode(True)
     try:

@@ -12,7 +12,6 @@ import numpy as np
 import pytest
 from conftest import read_rrd, texts
 
-from rcsmflc.config import ConfigError
 from rcsmflc.runs import laws
 from rcsmflc.runs import scenario as scenarios
 from rcsmflc.runs.runner import run
@@ -109,11 +108,8 @@ def test_a_short_run_keeps_every_sample(tmp_path):
 def test_the_scenario_key_sets_the_rate(tmp_path):
     """`--set recording.rate_hz=0` (the scenario's [recording] section) writes every pose
     sample, and recording.rate_hz = 10 at most 10 a simulated second (or FULL_ROWS)."""
-    try:
-        full = laws.load("rover-uphill", [*LONG, "recording.rate_hz=0"], "rcsmflc")
-        slow = laws.load("rover-uphill", [*LONG, "recording.rate_hz=10"], "rcsmflc")
-    except ConfigError as exc:
-        pytest.skip(f"scenario.py has no [recording] section yet: {exc}")
+    full = laws.load("rover-uphill", [*LONG, "recording.rate_hz=0"], "rcsmflc")
+    slow = laws.load("rover-uphill", [*LONG, "recording.rate_hz=10"], "rcsmflc")
     assert recording.rate_of(run(scenarios.load("welding-step"))) == RATE
     for scn, check in ((full, lambda n, res: n == len(res.trace.extra["pose_step"])),
                        (slow, lambda n, res: n <= most_rows(res.summary["sim_time_s"], 10))):
@@ -122,3 +118,21 @@ def test_the_scenario_key_sets_the_rate(tmp_path):
         recording.write([res], path)
         n = len(rows(read_rrd(path)["world/rover/chassis"], "Transform3D:translation"))
         assert check(n, res), n
+
+
+def test_a_comparison_shares_the_rate_among_its_runs(tmp_path):
+    """At recording.rate_hz = 100 one run's recording keeps every 62.5 Hz pose sample, while
+    a comparison of two runs writes each at 50 Hz (at most 50 a simulated second, or
+    FULL_ROWS): the comparison stays about one run's size."""
+    runs = [run(laws.load("rover-uphill", [*LONG, "recording.rate_hz=100"], ctl), bodies=True)
+            for ctl in ("rcsmflc", "pid")]
+    one, both = tmp_path / "one.rrd", tmp_path / "both.rrd"
+    recording.write(runs[:1], one)
+    recording.write(runs, both, names=["rcsmflc", "pid"])
+    poses = len(runs[0].trace.extra["pose_step"])
+    sim_s = runs[0].summary["sim_time_s"]
+    assert most_rows(sim_s, 50) < poses  # else the shared rate would cut nothing
+    assert len(rows(read_rrd(one)["world/rover/chassis"], "Transform3D:translation")) == poses
+    for ctl, res in zip(("rcsmflc", "pid"), runs):
+        n = len(rows(read_rrd(both)[f"world/rover/{ctl}/chassis"], "Transform3D:translation"))
+        assert 0.5 * len(res.trace.extra["pose_step"]) <= n <= most_rows(sim_s, 50), (ctl, n)
