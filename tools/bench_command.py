@@ -49,7 +49,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--json", action="store_true")
     ap.add_argument("--check", action="store_true",
-                    help=f"exit 1 when the command takes more than {RATIO_GOAL}x its loop")
+                    help=f"exit 1 when the command takes more than {COMMAND_GOAL_S} s or "
+                         f"{RATIO_GOAL}x its loop")
     args = ap.parse_args(argv)
     with tempfile.TemporaryDirectory() as folder:
         once(args.scenario, folder)  # uncounted: writes the compiled modules
@@ -65,8 +66,11 @@ def main(argv: list[str] | None = None) -> int:
         print(f"rcsmflc run {args.scenario} (recording written), median of {args.repeats}: "
               f"{whole:.3f} s; its stepping loop {loop:.3f} s; ratio {whole / loop:.2f} "
               f"(goals: <= {COMMAND_GOAL_S} s, ratio <= {RATIO_GOAL})")
-    failed = [f"{whole / loop:.2f}x the stepping loop, above {RATIO_GOAL}"] * (whole / loop > RATIO_GOAL)
-    failed += [f"{whole:.3f} s, above {COMMAND_GOAL_S} s"] * (whole > COMMAND_GOAL_S)
+    failed = []
+    if whole / loop > RATIO_GOAL:
+        failed.append(f"{whole / loop:.2f}x the stepping loop, above {RATIO_GOAL}")
+    if whole > COMMAND_GOAL_S:
+        failed.append(f"{whole:.3f} s, above {COMMAND_GOAL_S} s")
     if args.check and failed:
         print(f"bench_command: {'; '.join(failed)}", file=sys.stderr)
         return 1

@@ -84,17 +84,22 @@ def pid_defaults(raw: dict, plant: str, table: str) -> dict:
     table : str
         Where they are, for the warning (``controller.pid``).
     """
-    if any(k in raw for k in PID_GAINS):
-        return raw
-    if plant == "rover" and "tuning" not in raw:
-        return {**raw, "tuning": "critical-damping"}
-    if raw.get("tuning", "manual") == "manual":
+    resolved = _pid_rule(raw, plant)
+    if pid_untuned(resolved):
         d = PIDParams()
         warn(f"{table}: no gains given (kp, ki, kd), the PID runs untuned (kp {d.kp:g}, "
              f"ki {d.ki:g}, kd {d.kd:g}); give them in [{table}]"
              + (" or leave out tuning for critical damping" if plant == "rover" else
                 " (least-IAE gains on this scenario: python tools/tune_pi.py --scenario "
                 "FILE)"))
+    return resolved
+
+
+def _pid_rule(raw: dict, plant: str) -> dict:
+    """The default tuning rule alone: a rover ``pid`` with no gain and no ``tuning`` is
+    critically damped; anything else is as given."""
+    if plant == "rover" and "tuning" not in raw and not any(k in raw for k in PID_GAINS):
+        return {**raw, "tuning": "critical-damping"}
     return raw
 
 
@@ -104,10 +109,7 @@ def pid_tuned(scn: Scenario, table: str = "controller") -> bool:
     False for the untuned placeholders.  Prints nothing (``compare`` and ``plot`` ask it
     for the controllers they run by default: both run the same PID, or neither does)."""
     section = scn.controller if table == "controller" else scn.heading
-    raw = law_params(section, "pid")
-    if any(k in raw for k in PID_GAINS):
-        return True
-    return scn.plant == "rover" and raw.get("tuning") != "manual"
+    return not pid_untuned(_pid_rule(law_params(section, "pid"), scn.plant))
 
 
 def pid_untuned(params: dict) -> bool:

@@ -27,6 +27,7 @@ from ..resources import ROOT
 from . import laws
 from .metrics import PhaseSpan, rms, terrain_phase_starts
 from .scenario import Scenario
+from .stops import time_limit_note
 from .trace import STOPS, Recorder, RunResult, no_gc, stop_message, summarize
 
 #: poses for the 3-D view and the attitude metrics are sampled at this rate, Hz
@@ -256,7 +257,8 @@ def finish(scn: Scenario, plant: RoverPlant, hyb: Hybrid, ctl: Controller, rec: 
         # the time limit came first: not a fault (exit 0), but said in the table, the JSON
         # and the recording's events/stopped
         summary["converged"] = False
-        summary["stopped"] = f"time limit at {x[-1] if n else 0.0:.1f} m of {x_end:.1f} m"
+        note = time_limit_note(summary["sim_time_s"], bool(scn.rover.max_duration_s))
+        summary["stopped"] = f"time limit at {x[-1] if n else 0.0:.1f} m of {x_end:.1f} m ({note})"
     if stop is not None:
         summary["converged"] = False
         summary["stopped"] = stop_message(stop)

@@ -24,7 +24,6 @@ from ..plants.welding import WeldingPlant
 from . import laws
 from .metrics import PhaseSpan
 from .scenario import Scenario
-from .stops import name_time_limit
 from .trace import STOPS, Recorder, RunResult, Trace, no_gc, stop_message, summarize
 
 
@@ -76,11 +75,7 @@ def run(scn: Scenario, progress=None, *, partial: bool = False, bodies: bool = F
     if scn.plant == "rover":
         from .rover_run import run_rover  # MuJoCo only needed for the rover
 
-        result = run_rover(scn, progress, partial=partial, bodies=bodies)
-        # the limit is what the run simulated (its steps), as the summary reports it
-        name_time_limit(result.summary, result.summary["sim_time_s"],
-                        bool(scn.rover.max_duration_s))
-        return result
+        return run_rover(scn, progress, partial=partial, bodies=bodies)
     return _run_discrete(scn, progress, partial)
 
 

@@ -1,7 +1,7 @@
 """How a command stops on a signal: the exit statuses, the one handler of SIGINT and SIGTERM,
 and how the messages name the stop.  Shared by :mod:`rcsmflc.cli` and :mod:`rcsmflc.runs.sweep`.
 And how a rover run stopped by its time limit names the field that sets it
-(:func:`name_time_limit`).
+(:func:`time_limit_note`).
 
 The handler raises :class:`KeyboardInterrupt` for SIGINT and
 :class:`rcsmflc.plants.base.Terminated` (a KeyboardInterrupt) for SIGTERM, so a run keeps its
@@ -51,17 +51,11 @@ def stop_name() -> str:
     return "terminated (SIGTERM)" if Stop.signum == signal.SIGTERM else "interrupted"
 
 
-def name_time_limit(summary: dict, limit_s: float, given: bool) -> None:
-    """A rover run stopped by its time limit (the summary's ``"stopped"``, ``time limit at X m
-    of Y m``) says, in place, how long the limit was and which field sets it:
-    ``rover.max_duration_s`` (``given``: the scenario set it), or the limit computed from the
-    profile that ``rover.max_duration_s`` would replace."""
-    stopped = summary.get("stopped")
-    if not isinstance(stopped, str) or not stopped.startswith("time limit"):
-        return
+def time_limit_note(limit_s: float, given: bool) -> str:
+    """How a rover run's time-limit stop names the limit (the run simulated ``limit_s``) and
+    the field that sets it: ``rover.max_duration_s`` (``given``: the scenario set it), or
+    the limit computed from the profile that ``rover.max_duration_s`` would replace."""
     if given:
-        note = f"rover.max_duration_s = {limit_s:.4g} s"
-    else:
-        note = (f"time limit {limit_s:.4g} s from the profile, speed.ramp_s + 2 x length / "
-                f"speed.target_mps + 10 s; rover.max_duration_s sets another")
-    summary["stopped"] = f"{stopped} ({note})"
+        return f"rover.max_duration_s = {limit_s:.4g} s"
+    return (f"time limit {limit_s:.4g} s from the profile, speed.ramp_s + 2 x length / "
+            f"speed.target_mps + 10 s; rover.max_duration_s sets another")
