@@ -584,15 +584,7 @@ def apply_override(data: dict, assignment: str) -> None:
         if not isinstance(node, (dict, list)):
             raise ConfigError(f"--set: {where} is not a table")
     last = parts[-1]
-    value = parse_value(text)
-    if not any(p.isdigit() for p in parts):  # no path field is inside a list
-        wrapped: dict = {}
-        inner = wrapped
-        for part in parts[:-1]:
-            inner = inner.setdefault(part, {})
-        inner[last] = value
-        resolve_paths(wrapped, Path.cwd(), "on the command line")
-        value = inner[last]
+    value = resolve_field(".".join(parts), parse_value(text), Path.cwd(), "on the command line")
     if isinstance(node, list):
         if not last.isdigit() or int(last) >= len(node):
             raise ConfigError(f"--set: {key}: no such list item")
