@@ -3,9 +3,13 @@
 
     python tools/bench_gym.py [--scenario rover-uphill] [--repeats 10] [--wrappers] [--check]
 
-Two pairs: the zero action against a run with adaptive term ``none``, and
-ControllerPolicy("rcsmflc") against a run of ``rcsmflc`` (the law's own cost in both).  An
-env's step is ``env.step(policy(obs))`` in a plain Python loop; a run's step is that of
+Two pairs.  The environment's step, which the goal is on: the zero action against a run with
+adaptive term ``none`` (the same physics, PD and feedforward on both sides; the environment's
+interface is the difference).  And, for the record, ControllerPolicy("rcsmflc") against a run
+of ``rcsmflc`` (the law's own cost in both): its env side is the environment's step plus the
+policy's own call (reading the observation, its law called from outside the loop, a fresh
+action array), which is the policy's cost, not the environment's.  An env's step is
+``env.step(policy(obs))`` in a plain Python loop; a run's step is that of
 :class:`rcsmflc.runs.rover_run.RoverLoop`, the loop ``rcsmflc run`` drives (with cyclic GC
 off, as ``run_rover`` has it; the env's loop runs with it on, as a user's does: its
 collections cost about 0.1 us a step).
@@ -16,7 +20,8 @@ holds the episode's end, its summary) left out; over the
 ``--repeats`` rounds (env and run alternating) each chunk's fastest time is kept and the
 sums compared: a chunk covers the same stretch of the same episode in both, and a slow spell
 of this shared machine (other jobs on its two cores) only lengthens the chunks it hits,
-which another round then runs faster.  ``--check`` exits 1 when a ratio is above 1.3.
+which another round then runs faster.  ``--check`` exits 1 when the environment's step (the
+zero action's pair) is above 1.3x.
 
 The environment is what ``gym.make`` gives: the registration leaves out Gymnasium's
 OrderEnforcing and PassiveEnvChecker wrappers (the environment enforces reset-before-step
@@ -108,7 +113,8 @@ def main(argv=None) -> int:
     ap.add_argument("--chunk", type=int, default=500, help="physics steps per timed chunk")
     ap.add_argument("--wrappers", action="store_true",
                     help="the env inside Gymnasium's OrderEnforcing and PassiveEnvChecker")
-    ap.add_argument("--check", action="store_true", help=f"exit 1 above {RATIO_GOAL}x")
+    ap.add_argument("--check", action="store_true",
+                    help=f"exit 1 when the environment's step is above {RATIO_GOAL}x")
     args = ap.parse_args(argv)
     spec = gym.spec(rg.ENV_ID)
     if args.wrappers:
@@ -117,16 +123,18 @@ def main(argv=None) -> int:
     zero = np.zeros(1)
     print(f"{args.scenario}: {env}, us per physics step, each {args.chunk}-step chunk's best "
           f"of {args.repeats}")
-    worst = 0.0
-    for label, policy, ctl in (("zero action / none", lambda _o: zero, "none"),
-                               ("ControllerPolicy('rcsmflc') / rcsmflc",
+    env_ratio = None
+    for label, policy, ctl in (("env step: zero action / none", lambda _o: zero, "none"),
+                               ("+ ControllerPolicy('rcsmflc') / rcsmflc",
                                 rg.ControllerPolicy("rcsmflc", env), "rcsmflc")):
         c = compare(env, policy, args.scenario, ctl, args.repeats, args.chunk)
-        worst = max(worst, c["ratio"])
+        goal = f"(goal <= {RATIO_GOAL}x)" if env_ratio is None else "(the policy's call included)"
+        env_ratio = c["ratio"] if env_ratio is None else env_ratio
         print(f"  {label:40s} env {c['env_us']:6.2f}  run {c['run_us']:6.2f}  ratio "
-              f"{c['ratio']:.3f}x (goal <= {RATIO_GOAL}x)", flush=True)
-    if args.check and worst > RATIO_GOAL:
-        print(f"bench_gym: {worst:.3f}x is above the goal {RATIO_GOAL}x", file=sys.stderr)
+              f"{c['ratio']:.3f}x {goal}", flush=True)
+    if args.check and env_ratio > RATIO_GOAL:
+        print(f"bench_gym: the environment's step is {env_ratio:.3f}x a run's, above the goal "
+              f"{RATIO_GOAL}x", file=sys.stderr)
         return 1
     return 0
 

@@ -40,6 +40,8 @@ _NDARRAY = np.ndarray
 #: the grade is looked up only outside the stretch of constant grade the chassis was last in;
 #: inside it by this margin, the lookup's own result is that stretch's grade exactly
 _STRETCH_MARGIN_M = 1e-6
+#: observations made at a time, as rows of one block (57 kB)
+_OBS_BLOCK = 1024
 
 
 class _Action(Controller):
@@ -261,7 +263,6 @@ class RoverSpeedEnv(gym.Env):
         self.episode_id += 1
         obs = plant.reset(scn.seed)
         ep.y, ep.x = obs.y, obs.position_m
-        ep.de = Differentiator(self.period_s, scn.hybrid.derivative_filter_s)
         steps = self._steps(ep)
         out = next(steps)
         self._send = steps.send
@@ -279,14 +280,21 @@ class RoverSpeedEnv(gym.Env):
         dt = plant.dt_s
         v_target, ramp_s = scn.speed.target_mps, scn.speed.ramp_s
         a_ramp = v_target / ramp_s
-        de = ep.de.__call__
-        # the IMU's orientation (w, x, y, z) as a memoryview: unpacked faster than a tolist()
-        quat, asin = memoryview(plant.pose_view)[3:], math.asin
-        # the observation written into a buffer through a memoryview and copied out: after a
-        # physics step (the caches cold) a third cheaper than an array made from a tuple, and
-        # still the step's largest single cost after the physics
-        buf = np.empty(len(OBSERVATION))
-        obs_mv, copy = memoryview(buf), buf.copy
+        # the error's rate: Differentiator(period_s, hybrid.derivative_filter_s)'s two lines,
+        # here on locals: its call per step cost a tenth of the environment's share of a step
+        alpha = Differentiator(period_s, scn.hybrid.derivative_filter_s).alpha
+        e_prev, rate = math.nan, 0.0
+        # the IMU's pitch (nose up +) is asin of R[2,0] of its site's rotation matrix, which its
+        # quaternion (w, x, y, z) gives as 2 (x z - w y): one read, where the quaternion's
+        # unpacking and products cost a tenth of the environment's own share of a step
+        imu_xmat, r20 = memoryview(plant.data.site_xmat.reshape(-1)), 9 * plant.imu_site_id + 6
+        asin = math.asin
+        # each observation is a fresh array, a row of a block made _OBS_BLOCK rows at a time
+        # (its row views with it) and never written again once handed out: a user may keep
+        # every one.  A numpy call per step (a copy of one buffer), after a physics step that
+        # left the caches cold, was the largest single cost of the step after the physics
+        n_obs = len(OBSERVATION)
+        views, row, o, obs_mv = (), _OBS_BLOCK, 0, None
         # phases by the foremost contact, as the run enters them
         blend = [float(b) - plant.front_contact_m for b in plant.profile.blend_starts_m]
         names, phase = segment_names(scn, plant), 0
@@ -308,9 +316,7 @@ class RoverSpeedEnv(gym.Env):
                 v_d, a_d = v_target, 0.0
             e = y - v_d
             sat = plant.speed_clipped if total else hyb.saturation
-            # the chassis pitch (nose up +) from the IMU's orientation: asin of R[2,0]
-            qw, qx, qy, qz = quat
-            s_pitch = 2.0 * (qx * qz - qw * qy)
+            s_pitch = imu_xmat[r20]
             pitch = asin(-1.0 if s_pitch < -1.0 else 1.0 if s_pitch > 1.0 else s_pitch)
             if x >= next_blend:
                 while phase + 1 < len(blend) and x >= blend[phase + 1]:
@@ -323,9 +329,17 @@ class RoverSpeedEnv(gym.Env):
                 j = bisect_right(los, x) - 1
                 if j >= 0 and x <= stretches[j][1]:
                     g_lo, g_hi, g_in = stretches[j][0], stretches[j][1], grades[j]
-            obs_mv[0], obs_mv[1], obs_mv[2], obs_mv[3] = e, de(e), v_d, a_d
-            obs_mv[4], obs_mv[5], obs_mv[6] = last, pitch, sat
-            obs = copy()
+            if e_prev == e_prev:
+                rate += alpha * ((e - e_prev) / period_s - rate)
+            e_prev = e
+            if row == _OBS_BLOCK:
+                block = np.empty((_OBS_BLOCK, n_obs))
+                views, obs_mv, row, o = list(block), memoryview(block.reshape(-1)), 0, 0
+            obs_mv[o], obs_mv[o + 1], obs_mv[o + 2], obs_mv[o + 3] = e, rate, v_d, a_d
+            obs_mv[o + 4], obs_mv[o + 5], obs_mv[o + 6] = last, pitch, sat
+            obs = views[row]
+            row += 1
+            o += n_obs
             info = {"grade": grade, "phase": names[phase], "t_s": t, "x_m": x}
             if loop is None:  # reset: the loop is made at the first step (a policy binds its
                 f = yield obs, info  # law after reset)

@@ -288,8 +288,10 @@ class RoverPlant:
         self._adr_wheels = [adr(w + "_vel") for w in self.wheel_names]
         if self._adr_quat != self._adr_pos + 3:
             raise ValueError("robot: chassis_quat must follow chassis_pos in <sensor>")
-        # the chassis is the body of the imu site (the robot's first body)
-        self._chassis_id = int(m.site_bodyid[m.site(_PREFIX + "imu").id])
+        #: the IMU's site (its frame is the chassis_pos / chassis_quat sensors'); the chassis is
+        #: its body (the robot's first body)
+        self.imu_site_id = int(m.site(_PREFIX + "imu").id)
+        self._chassis_id = int(m.site_bodyid[self.imu_site_id])
         # indexing a memoryview gives a float in half the time of ndarray.item, and a view
         # taken once saves the bindings' new array per attribute read (data.qvel: 0.1 us)
         self._sensors = memoryview(self.data.sensordata)

@@ -100,6 +100,27 @@ def test_spaces_come_from_the_robot_and_the_observation_is_documented():
     assert obs[0] == 0.0 and info["phase"] == "flat" and info["grade"] == 0.0
 
 
+def test_observations_kept_are_not_changed_by_later_steps():
+    """Every observation is its own array: one kept over an episode (past the block the
+    environment makes them in) still holds what it held when it was returned, and its pitch
+    is the IMU quaternion's, asin(2 (x z - w y))."""
+    from rcsmflc.gym.env import _OBS_BLOCK
+
+    env = make()
+    obs, _ = env.reset(seed=0)
+    quat = env.unwrapped.episode.plant.pose_view[3:]
+    kept, copies, pitch_err = [obs], [obs.copy()], 0.0
+    for _ in range(2 * _OBS_BLOCK + 10):
+        obs, *_ = env.step(np.full(1, 5.0))
+        w, x, y, z = quat
+        pitch_err = max(pitch_err, abs(obs[5] - math.asin(2.0 * (x * z - w * y))))
+        kept.append(obs)
+        copies.append(obs.copy())
+    assert len({id(o) for o in kept}) == len(kept)
+    np.testing.assert_array_equal(np.array(kept), np.array(copies))
+    assert pitch_err < 1e-12
+
+
 def test_info_carries_the_true_grade_and_phase():
     """info's grade and phase follow the terrain: the last step is on the +10 % grade."""
     env = make()
