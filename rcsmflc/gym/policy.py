@@ -16,6 +16,8 @@ from .env import OBSERVATION, RoverSpeedEnv
 
 _E, _VD, _SAT = (OBSERVATION.index(n) for n in ("error_mps", "setpoint_mps", "saturation"))
 _empty = np.empty
+#: actions made at a time, as rows of one block
+_BLOCK = 1024
 
 
 class ControllerPolicy:
@@ -33,6 +35,7 @@ class ControllerPolicy:
         self._env = None
         self._episode = None
         self.ctl = None
+        self._row, self._actions, self._action_mv = _BLOCK, (), None
         if env is not None:
             self.bind(env)
 
@@ -64,10 +67,17 @@ class ControllerPolicy:
         env = self._env
         if env is None or self._episode != env.episode_id:
             self._build()
-        # as Python floats: numpy scalars would make every operation of the law several
-        # times dearer, and its state numpy scalars from then on
-        o = obs.tolist()
+        # read through a memoryview, as Python floats: numpy scalars would make every
+        # operation of the law several times dearer, and its state numpy scalars from then on
+        o = memoryview(obs)
         v_d = o[_VD]
-        a = _empty(1)  # a fresh array filled: half the cost of np.array((u,))
-        a[0] = self._update(o[_E] + v_d, v_d, 0.0, int(o[_SAT]))
-        return a
+        u = self._update(o[_E] + v_d, v_d, 0.0, int(o[_SAT]))
+        # a fresh array, a row of a block made _BLOCK at a time, as the environment makes its
+        # observations: no numpy call per action
+        i = self._row
+        if i == _BLOCK:
+            block = _empty((_BLOCK, 1))
+            self._actions, self._action_mv, i = list(block), memoryview(block.reshape(-1)), 0
+        self._action_mv[i] = u
+        self._row = i + 1
+        return self._actions[i]
