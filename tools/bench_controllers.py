@@ -16,10 +16,19 @@ What is measured
    is mostly the cost of a hold.  They are also built with ``event_period_s = dt`` so that
    *every* call is an event with a fuzzy inference: ``controllers_event_update_us``.
 
-   ``rcsmflc_update_us`` is that event update of the default controller ``rcsmflc``: one
-   RC-SMFLC update with the inference on the same call.  ``rcsmflc_faithful_update_us`` is
-   the paper-faithful law, which infers on every call.  ``inferences_per_call`` (events
+   ``rcsmflc_event_update_us`` is that event update of the default controller ``rcsmflc``:
+   one RC-SMFLC update with the inference on the same call.  ``rcsmflc_faithful_update_us``
+   is the paper-faithful law, which infers on every call.  ``inferences_per_call`` (events
    counted by the controller / calls) shows that the inference really happened.
+
+   ``rcsmflc_update_us``, issue 26's figure, is the robust law's update "mean per sample on
+   welding-step, inference included": the scenario run once in closed loop (its plant, its
+   law's parameters, the runner's bumpless start), the inputs of every update recorded, then
+   replayed into fresh controllers built the same way, each block one whole episode
+   (``welding_step_samples`` updates).  The replayed outputs must equal the run's to the last
+   digit (same machine: the same law on the same samples), else the tool stops.  Events come
+   at the law's own rate, so the figure holds each event's inference and every remedy's work,
+   spread over the samples between.
 
 2. The same rule base, ``IF u is U_i THEN u' is U_{i+1}`` over 7 triangular subsets of
    [0, 7] (delta = 1, centres 0.5 .. 6.5, shoulders at both ends, the top subset mapping
@@ -61,13 +70,14 @@ one untimed warm-up block, with the garbage collector off while timing.  The blo
 workloads run round-robin, so a change of machine load during the run hits them alike.
 Python loop and call overhead is included (``call_overhead_us`` is the same loop calling
 an empty function).  The ratios are library time / ours in the same run:
-``skfuzzy_ratio`` and ``simpful_ratio`` divide by ``rcsmflc_update_us`` (the whole robust
-controller update, the conservative denominator); ``ratios`` also gives them against the
-faithful update and against ``infer_shift`` alone (the like-for-like inference).
-``targets`` checks issue 26's goals: the robust law's update at its defaults at most 2 us
-per sample, the update that infers at every call >= 1000x cheaper than scikit-fuzzy and
->= 25x cheaper than simpful, the outputs the same to 1e-6.  ``--check`` exits 1 when one is
-missed, so the change that costs speed says so.
+``skfuzzy_ratio`` and ``simpful_ratio`` divide by ``rcsmflc_update_us`` (issue 26's table:
+"the same against scikit-fuzzy / simpful, same run", the same being the welding-step figure
+above); ``ratios`` also gives them against the update that infers at every call
+(``rcsmflc_event_update_us``, the stricter denominator), against the faithful update and
+against ``infer_shift`` alone (the like-for-like inference).  ``targets`` checks issue 26's
+goals: the robust law's update on welding-step at most 2 us per sample and >= 1000x / >= 25x
+cheaper than scikit-fuzzy / simpful, the outputs the same to 1e-6.  ``--check`` exits 1 when
+one is missed, so the change that costs speed says so.
 
 Run from the repository root: ``python tools/bench_controllers.py [--json] [--check]``.
 """
@@ -207,6 +217,49 @@ def controller_jobs() -> tuple[list[Job], dict, dict]:
     return jobs, instances, errors
 
 
+def welding_step_job() -> tuple[Job, int]:
+    """The robust law's update on welding-step's own samples (module docstring, 1.), and the
+    samples per episode."""
+    from rcsmflc.runs import laws
+    from rcsmflc.runs.runner import discrete_plant, phase_reference
+
+    scn = laws.load("welding-step", [], "rcsmflc", None)
+    w = scn.plant_section
+    ref, phases, dt = phase_reference(scn)
+    # the set-point's rate as the runner gives it (a segment's own, not a smeared gradient)
+    rate = np.diff(np.concatenate([[w.y0], ref])) / dt
+    for _, a, b in phases:
+        rate[a] = rate[a + 1] if b - a > 1 else 0.0
+
+    def make():
+        return controller.make("rcsmflc", laws.params_of(scn), dt, w.u_min, w.u_max,
+                               laws.where("rcsmflc"), u_initial=plant.u_initial)
+
+    plant = discrete_plant(scn)
+    ctl = make()
+    obs = plant.reset(scn.seed)
+    inputs, outputs = [], []
+    for k in range(len(ref)):
+        args = (obs.y, float(ref[k]), float(rate[k]), plant.saturation)
+        u = ctl.update(*args)
+        inputs.append(args)
+        outputs.append(u)
+        obs = plant.step(u)
+    replay = make()
+    if [replay.update(*a) for a in inputs] != outputs:
+        raise SystemExit("bench_controllers: welding-step's replay is not the run's law")
+    # a fresh controller per block, built before the timing: every block is the episode
+    ctls = [make() for _ in range(ROUNDS + 1)]
+    blocks = list(range(ROUNDS + 1))
+
+    def run(block):
+        update = ctls[block].update
+        for y, y_d, yd_rate, sat in inputs:
+            update(y, y_d, yd_rate, sat)
+
+    return Job("welding:rcsmflc", run, blocks, len(inputs)), len(inputs)
+
+
 # -- the rule base in the libraries -----------------------------------------------------------
 def library_inputs(calls: int) -> list[list[float]]:
     """Blocks of distinct controller values sweeping the universe, shoulders included."""
@@ -342,13 +395,17 @@ def run() -> dict:
     # simpful prints a model-type notice on stdout; --json must print one object only.
     with contextlib.redirect_stdout(io.StringIO()):
         c_jobs, instances, errors = controller_jobs()
+        w_job, w_samples = welding_step_job()
         l_jobs, agree = library_jobs()
-        us = run_interleaved(c_jobs + l_jobs)
+        us = run_interleaved(c_jobs + [w_job] + l_jobs)
     n_calls = ROUNDS + 1  # blocks run per job, warm-up included
-    ours_us = us["event:rcsmflc"]
+    ours_us = us["welding:rcsmflc"]
+    event_us = us["event:rcsmflc"]
     faithful_us = us["ctrl:rcsmflc-faithful"]
     res = {
         "rcsmflc_update_us": ours_us,
+        "welding_step_samples": w_samples,
+        "rcsmflc_event_update_us": event_us,
         "rcsmflc_faithful_update_us": faithful_us,
         "infer_shift_us": us["infer_shift"],
         "skfuzzy_update_us": us["skfuzzy"],
@@ -358,6 +415,8 @@ def run() -> dict:
         "max_abs_diff_skfuzzy": agree["max_abs_diff_skfuzzy"],
         "max_abs_diff_simpful": agree["max_abs_diff_simpful"],
         "ratios": {
+            "skfuzzy_vs_event_update": us["skfuzzy"] / event_us,
+            "simpful_vs_event_update": us["simpful"] / event_us,
             "skfuzzy_vs_faithful_update": us["skfuzzy"] / faithful_us,
             "simpful_vs_faithful_update": us["simpful"] / faithful_us,
             "skfuzzy_vs_infer_shift": us["skfuzzy"] / us["infer_shift"],
@@ -380,7 +439,7 @@ def run() -> dict:
     }
     res["targets"] = {
         # issue 26's goals
-        "rcsmflc_update_le_2us": us["ctrl:rcsmflc"] <= 2.0,
+        "rcsmflc_update_le_2us": ours_us <= 2.0,
         "skfuzzy_ratio_ge_1000": res["skfuzzy_ratio"] >= 1000.0,
         "simpful_ratio_ge_25": res["simpful_ratio"] >= 25.0,
         "outputs_match_1e-6": max(res["max_abs_diff_skfuzzy"],
@@ -421,13 +480,17 @@ def print_table(r: dict) -> None:
           f"   max|diff| {r['max_abs_diff_skfuzzy_triangular_consequents']:.2e} (not used)")
     print(f"  ({r['n_test_points']} test inputs)")
     print()
-    print(f"RC-SMFLC update with inference: {r['rcsmflc_update_us']:.2f} us (robust, event "
-          f"every call), {r['rcsmflc_faithful_update_us']:.2f} us (faithful)")
+    print(f"RC-SMFLC update on welding-step, mean per sample, inference included: "
+          f"{r['rcsmflc_update_us']:.2f} us ({r['welding_step_samples']} samples an episode); "
+          f"every call an event {r['rcsmflc_event_update_us']:.2f} us; faithful "
+          f"{r['rcsmflc_faithful_update_us']:.2f} us")
     q = r["ratios"]
-    print(f"  scikit-fuzzy / ours: {r['skfuzzy_ratio']:9.0f}x  (vs faithful "
+    print(f"  scikit-fuzzy / ours: {r['skfuzzy_ratio']:9.0f}x  (vs every call an event "
+          f"{q['skfuzzy_vs_event_update']:.0f}x, vs faithful "
           f"{q['skfuzzy_vs_faithful_update']:.0f}x, "
           f"vs infer_shift {q['skfuzzy_vs_infer_shift']:.0f}x)")
-    print(f"  simpful / ours:      {r['simpful_ratio']:9.1f}x  (vs faithful "
+    print(f"  simpful / ours:      {r['simpful_ratio']:9.1f}x  (vs every call an event "
+          f"{q['simpful_vs_event_update']:.1f}x, vs faithful "
           f"{q['simpful_vs_faithful_update']:.1f}x, "
           f"vs infer_shift {q['simpful_vs_infer_shift']:.1f}x)")
     print("  targets: " + ", ".join(f"{k} {'met' if v else 'MISSED'}"
