@@ -62,9 +62,14 @@ class PPOPolicy:
         self._episode = None
 
     def _load(self) -> None:
-        import torch
-        from stable_baselines3 import PPO
-        from stable_baselines3.common.vec_env import VecNormalize
+        try:
+            import torch
+            from stable_baselines3 import PPO
+            from stable_baselines3.common.vec_env import VecNormalize
+        except ImportError as exc:  # a tool's own venv (docs/gym.md), not the package's
+            raise SystemExit(f"tools/ppo_policy.py: {exc.name or exc} is not installed; the PPO "
+                             f"policy needs stable-baselines3 and torch (pip install "
+                             f"stable-baselines3, docs/gym.md)") from None
 
         torch.set_num_threads(1)
         run = self.run_dir or Path(os.environ.get("RCSMFLC_PPO_RUN", DEFAULT_RUN))
