@@ -24,6 +24,7 @@ from ..plants.robot import RobotError, check_target_speed, load_robot
 from ..plants.rover import RoverPlant, heading_from_quat, roll_pitch_from_quat
 from ..plants.terrain import GradeProfile, rolling_profile
 from ..resources import ROOT
+from . import kernel as kernel_mod
 from . import laws
 from .metrics import PhaseSpan, rms, terrain_phase_starts
 from .scenario import Scenario
@@ -312,6 +313,10 @@ class RoverLoop:
         Every body's pose at the pose rate too (``body_p``, ``body_q``).
     progress : callable, optional
         Called with the share of the profile driven, once a simulated second.
+    kernel : bool
+        Hand the plain steps to the compiled kernel (:mod:`rcsmflc.runs.kernel`, numba) where
+        it replicates the loop's laws (:func:`rcsmflc.runs.kernel.eligible`; else the Python
+        loop takes every step); the results are identical.
 
     Attributes
     ----------
@@ -319,6 +324,8 @@ class RoverLoop:
         ``advance(steps) -> bool``: take up to ``steps`` physics steps; True once the run has
         ended (the chassis past the profile's end, or the time limit).  A plant fault (or
         Ctrl-C) propagates and ends the loop, its state kept as of the last whole step.
+    kernel : RoverKernel or None
+        The compiled kernel in use (its ``counts()``: why it returned to Python, how often).
     k, y, x
         After an :attr:`advance`: the number of steps taken, the last measurement (speed,
         position); ``rec`` / ``h_rec`` hold the speed loop's and the heading loop's samples.
@@ -326,7 +333,7 @@ class RoverLoop:
 
     def __init__(self, scn: Scenario, plant: RoverPlant, hyb, inspect: Controller,
                  heading: HeadingLoop | None, h_every: int, y: float, x_m: float, *,
-                 bodies: bool = False, progress=None) -> None:
+                 bodies: bool = False, progress=None, kernel: bool = False) -> None:
         self.plant, self.hyb, self.heading, self.h_every = plant, hyb, heading, h_every
         self.bodies = bodies
         dt = self.dt_s = plant.dt_s
@@ -349,6 +356,10 @@ class RoverLoop:
         self.k = 0
         self.y, self.x = y, x_m
         self.wall_s = 0.0
+        self.kernel = None
+        if kernel and kernel_mod.eligible(hyb, heading):
+            self.kernel = kernel_mod.RoverKernel(
+                self, PROGRESS_EVERY_POSES if progress is not None else 0)
         # the generator's send, not a method calling it: the environment advances once a
         # physics step, and a call layer and the loop's state saved and restored per call
         # would be a tenth of its step
@@ -385,6 +396,7 @@ class RoverLoop:
         # comparison per step each, no modulo
         delta, h_next, pose_next = 0.0, 0 if heading is not None else -1, 0
         last_events, h_last = rec.last_events, h_rec.last_events if h_rec is not None else 0
+        kern = self.kernel
         end = False
         try:
             while True:
@@ -392,6 +404,15 @@ class RoverLoop:
                 if stop > max_steps:
                     stop = max_steps
                 while k < stop and x < x_end:
+                    if kern is not None:
+                        # the plain steps compiled; the loop below takes the next one itself
+                        (ok, k, y, x, delta, h_next, pose_next, last_events,
+                         h_last) = kern(k, stop, y, x, delta, h_next, pose_next, last_events,
+                                        h_last)
+                        if not ok:
+                            kern.fault()
+                        if k >= stop or x >= x_end:
+                            break
                     t = k * dt
                     if t < ramp_s:
                         u = update(y, a_ramp * t, a_ramp)
@@ -473,7 +494,7 @@ def run_rover(scn: Scenario, progress=None, *, partial: bool = False,
             raise ConfigError(str(exc)) from None
     obs = plant.reset(scn.seed)
     loop = RoverLoop(scn, plant, hyb, hyb.adaptive, heading, h_every, obs.y, obs.position_m,
-                     bodies=bodies, progress=progress)
+                     bodies=bodies, progress=progress, kernel=kernel_mod.mode() == "numba")
     stop = None
     wall0 = time.perf_counter()
     with no_gc():
