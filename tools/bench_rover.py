@@ -1,6 +1,7 @@
 """Throughput of a rover scenario against bare MuJoCo stepping of the same model.
 
     python tools/bench_rover.py [--scenario rover-uphill] [--repeats 7] [--json]
+                                [--kernel python|numba] [--check]
 
 Measures, in one process, ``repeats`` rounds after one uncounted run (medians reported):
 
@@ -21,6 +22,11 @@ Measures, in one process, ``repeats`` rounds after one uncounted run (medians re
 
 ``bare_share_interleaved`` is the smallest share of a round's bare steps that ran inside the
 scenario's loop (the rest run right after it).
+
+Both stepping paths are measured in one run when numba is installed: the Python loop and the
+compiled kernel (``RCSMFLC_KERNEL=numba``, :mod:`rcsmflc.runs.kernel`), their rounds
+alternating; ``--kernel`` measures one.  ``--check`` holds the goal on the best path measured
+and names it.
 """
 
 from __future__ import annotations
@@ -31,8 +37,13 @@ import statistics
 import sys
 import time
 
+import os
+from pathlib import Path
+
 import mujoco
 
+from rcsmflc.config import ConfigError
+from rcsmflc.runs import kernel
 from rcsmflc.runs import scenario as scenarios
 from rcsmflc.runs.rover_run import build_plant
 from rcsmflc.runs.runner import run
@@ -105,30 +116,40 @@ def one_round(scn, torque_nm: float, expected_steps: int, callbacks: int) -> dic
     }
 
 
-def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--scenario", default="rover-uphill")
-    ap.add_argument("--repeats", type=int, default=7)
-    ap.add_argument("--json", action="store_true")
-    ap.add_argument("--check", action="store_true",
-                    help=f"exit 1 when the ratio is below {RATIO_GOAL} (a guard for the next change)")
-    args = ap.parse_args(argv)
-    scn = scenarios.load(args.scenario)
-    # a first run, not counted, gives the mean torque and the step count the rounds use
-    calls = []
-    first = run(scn, calls.append)
-    torque, steps = float(first.trace.extra["torque_nm"].mean()), first.summary["steps"]
-    rounds = []
-    for _ in range(args.repeats):
-        r = one_round(scn, torque, steps, len(calls))
-        torque, steps = r["torque_nm"], r["steps"]
-        rounds.append(r)
+def add_kernel_options(ap: argparse.ArgumentParser, check_help: str) -> None:
+    """``--kernel`` and ``--check``, as every rover benchmark takes them (tools/bench_step.py
+    too)."""
+    ap.add_argument("--kernel", choices=kernel.MODES, default=None,
+                    help="measure one stepping path (default: both where numba is installed)")
+    ap.add_argument("--check", action="store_true", help=check_help)
+
+
+def kernels(choice: str | None) -> list[str]:
+    """The stepping paths to measure: ``choice``, else both where numba is installed (a
+    missing numba for ``--kernel numba`` said in one line)."""
+    if choice:
+        try:
+            use_kernel(choice)
+        except ConfigError as exc:
+            sys.exit(f"{Path(sys.argv[0]).name}: {exc}")
+        return [choice]
+    return list(kernel.MODES) if kernel.available() else ["python"]
+
+
+def use_kernel(mode: str) -> None:
+    """Select the rover loop's stepping path for the runs that follow (read at each run)."""
+    os.environ[kernel.ENV] = mode
+    kernel.mode()  # a missing numba said here, once, as the run would say it
+
+
+def summary(scenario: str, rounds: list[dict], repeats: int) -> dict:
+    """One path's figures from its rounds (medians)."""
     scen = [r["scenario_steps_per_s"] for r in rounds]
     bare = [r["bare_steps_per_s"] for r in rounds]
     ratios = [a / b for a, b in zip(scen, bare)]
     last = rounds[-1]
-    out = {
-        "scenario": args.scenario,
+    return {
+        "scenario": scenario,
         "steps": last["steps"],
         "scenario_steps_per_s": statistics.median(scen),
         "bare_steps_per_s": statistics.median(bare),
@@ -139,16 +160,56 @@ def main(argv=None) -> int:
         "scenario_final_x_m": last["scenario_final_x_m"],
         "bare_final_x_m": last["bare_final_x_m"],
         "bare_share_interleaved": min(r["interleaved_share"] for r in rounds),
-        "repeats": args.repeats,
+        "repeats": repeats,
     }
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--scenario", default="rover-uphill")
+    ap.add_argument("--repeats", type=int, default=7)
+    ap.add_argument("--json", action="store_true")
+    add_kernel_options(ap, f"exit 1 when the best path's ratio is below {RATIO_GOAL} (a guard "
+                           f"for the next change)")
+    args = ap.parse_args(argv)
+    scn = scenarios.load(args.scenario)
+    modes = kernels(args.kernel)
+    state = {}
+    for mode in modes:
+        use_kernel(mode)
+        # a first run, not counted, gives the mean torque and the step count the rounds use
+        # (and under the kernel, its compilation or cache load)
+        calls = []
+        first = run(scn, calls.append)
+        state[mode] = (float(first.trace.extra["torque_nm"].mean()), first.summary["steps"],
+                       len(calls))
+    rounds = {m: [] for m in modes}
+    for _ in range(args.repeats):
+        for mode in modes:  # alternating: a slow spell of the machine hits both paths
+            use_kernel(mode)
+            torque, steps, callbacks = state[mode]
+            r = one_round(scn, torque, steps, callbacks)
+            state[mode] = (r["torque_nm"], r["steps"], callbacks)
+            rounds[mode].append(r)
+    outs = {m: summary(args.scenario, rounds[m], args.repeats) for m in modes}
+    best = max(modes, key=lambda m: outs[m]["ratio"])
     if args.json:
-        print(json.dumps(out))
+        print(json.dumps({**outs[best], "kernel": best, "paths": outs}))
     else:
-        for k, v in out.items():
-            print(f"{k:22s} {v:.4g}" if isinstance(v, float) else f"{k:22s} {v}")
-    if args.check and out["ratio"] < RATIO_GOAL:
-        print(f"bench_rover: ratio {out['ratio']:.3f} below the goal {RATIO_GOAL}", file=sys.stderr)
+        for mode in modes:
+            print(f"-- stepping path: {mode}")
+            for k, v in outs[mode].items():
+                print(f"{k:22s} {v:.4g}" if isinstance(v, float) else f"{k:22s} {v}")
+        if len(modes) > 1:
+            print(f"best path: {best} (ratio {outs[best]['ratio']:.3f}; "
+                  + ", ".join(f"{m} {outs[m]['ratio']:.3f}" for m in modes) + ")")
+    if args.check and outs[best]["ratio"] < RATIO_GOAL:
+        print(f"bench_rover: ratio {outs[best]['ratio']:.3f} on the {best} path below the goal "
+              f"{RATIO_GOAL}", file=sys.stderr)
         return 1
+    if args.check:
+        print(f"bench_rover: ratio {outs[best]['ratio']:.3f} on the {best} path meets the goal "
+              f"{RATIO_GOAL}", file=sys.stderr)
     return 0
 
 

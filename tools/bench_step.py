@@ -1,6 +1,7 @@
 """The rover's per-step budget: microseconds per part of one physics step of a scenario.
 
     python tools/bench_step.py [--scenario rover-uphill] [--repeats 5] [--json]
+                               [--kernel python|numba] [--check]
 
 The scenario runs once through the stepping loop ``rcsmflc run`` drives
 (:class:`rcsmflc.runs.rover_run.RoverLoop`); then each part of its step is timed alone,
@@ -28,6 +29,13 @@ law):
     what the run's loop costs beyond the parts: the set-point, the branches, the pose
     sampling (the run's step less the sum of the parts).
 
+With numba installed the run is timed on both stepping paths in each round, the Python loop and
+the compiled kernel (``RCSMFLC_KERNEL=numba``, :mod:`rcsmflc.runs.kernel`): the kernel's run
+step against the same physics is its overhead (``numba_overhead_us``); the parts are the
+Python loop's (the kernel does the same work in compiled code, its laws' events in Python).
+``--kernel`` times one path; ``--check`` exits 1 when the best path's overhead is over the
+goal (issue 26: 1.9 us a step) and names the path.
+
 Every figure is the median over ``repeats`` rounds of process time (the time this process ran:
 a second job on the machine's cores lengthens it less than wall time, but still some, through
 the caches it shares), cyclic GC off in every loop as in the run's; comparable within one run
@@ -48,6 +56,9 @@ import mujoco
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))  # run from a checkout too
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # bench_rover beside it
+
+import bench_rover  # noqa: E402
 
 from rcsmflc.runs import laws  # noqa: E402
 from rcsmflc.runs.rover_run import (  # noqa: E402
@@ -59,6 +70,8 @@ from rcsmflc.runs.rover_run import (  # noqa: E402
 from rcsmflc.runs.trace import Recorder, no_gc  # noqa: E402
 
 PARTS = ("physics", "hybrid_pd_ff", "adaptive", "heading", "plant_io", "trace", "loop_rest")
+#: the goal for the run's step over the physics, us (issue 26)
+OVERHEAD_GOAL_US = 1.9
 
 
 def _timed(fn) -> float:
@@ -79,20 +92,29 @@ def _loop_s(n: int, *columns: list) -> float:
     return _timed(loop)
 
 
-def measure(scenario: str) -> dict:
-    """One round: the run, then each part replayed; seconds per step (per call where named)."""
-    scn = laws.load(scenario)
-    # the run: rcsmflc run's stepping loop (RoverLoop, as run_rover drives it), timed alone
+def timed_run(scn, kernel: bool, steps: int | None = None):
+    """rcsmflc run's stepping loop (RoverLoop, as run_rover drives it) on one path, timed
+    alone (``steps``: that many, else to the end); the loop and its process time, s."""
     plant0 = build_plant(scn)
     hyb0 = build_hybrid(scn, plant0)
     heading0, every0 = build_heading(scn, plant0)
     obs0 = plant0.reset(scn.seed)
     loop = RoverLoop(scn, plant0, hyb0, hyb0.adaptive, heading0, every0, obs0.y,
-                     obs0.position_m)
-    loop.wall_s = _timed(lambda: loop.advance(loop.max_steps))
+                     obs0.position_m, kernel=kernel)
+    loop.wall_s = _timed(lambda: loop.advance(loop.max_steps if steps is None else steps))
+    return loop, hyb0
+
+
+def measure(scenario: str, modes: list[str]) -> dict:
+    """One round: the run on each path, then each part replayed; seconds per step (per call
+    where named)."""
+    scn = laws.load(scenario)
+    runs = {m: timed_run(scn, m == "numba") for m in modes}
+    loop, hyb0 = runs["python" if "python" in modes else "numba"]
     res = loop.finish(scn, hyb0, None)
     n = res.summary["steps"]
     step_s = res.summary["wall_time_s"] / n
+    path_step_s = {m: r[0].wall_s / r[0].k for m, r in runs.items()}
     tr = res.trace
     # row k of the trace is the state after step k; the laws at step k saw row k - 1's
     y = [build_plant(scn).reset(scn.seed).y] + tr.y.tolist()[:-1]
@@ -214,7 +236,8 @@ def measure(scenario: str) -> dict:
     parts = {"physics": physics_s, "hybrid_pd_ff": hybrid_pd_ff_s, "adaptive": adaptive_s,
              "heading": heading_s, "plant_io": plant_io_s, "trace": trace_s}
     parts["loop_rest"] = step_s - sum(parts.values())
-    return {"steps": n, "run_step_us": step_s * 1e6,
+    paths = {f"{m}_run_step_us": s * 1e6 for m, s in path_step_s.items()}
+    return {"steps": n, "run_step_us": step_s * 1e6, **paths,
             **{f"{k}_us": v * 1e6 for k, v in parts.items()},
             "adaptive_between_events_us": between_us, "adaptive_at_events_us": at_us,
             "event_fraction": float(np.mean(acted)), "heading_call_us": heading_call_s * 1e6,
@@ -226,8 +249,15 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--scenario", default="rover-uphill")
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--json", action="store_true")
+    bench_rover.add_kernel_options(ap, f"exit 1 when the best path's overhead over the physics "
+                                       f"is above {OVERHEAD_GOAL_US} us a step")
     args = ap.parse_args(argv)
-    rounds = [measure(args.scenario) for _ in range(args.repeats)]
+    modes = bench_rover.kernels(args.kernel)
+    if "numba" in modes:
+        bench_rover.use_kernel("numba")
+        # the kernel's compilation (or its cache's load) and first call, not counted
+        timed_run(laws.load(args.scenario), True, 100)
+    rounds = [measure(args.scenario, modes) for _ in range(args.repeats)]
     keys = [k for k, v in rounds[0].items() if isinstance(v, float) and not isinstance(v, bool)]
     out = {"scenario": args.scenario, "repeats": args.repeats, "steps": rounds[0]["steps"],
            "replay_is_the_run": all(r["replay_is_the_run"] for r in rounds),
@@ -236,23 +266,36 @@ def main(argv: list[str] | None = None) -> int:
     overhead = out["run_step_us"] - out["physics_us"]
     out["overhead_us"] = overhead
     out["ratio"] = out["physics_us"] / out["run_step_us"]
+    for m in modes:  # each path's median run against the median physics, as the table's
+        out[f"{m}_overhead_us"] = out[f"{m}_run_step_us"] - out["physics_us"]
+    best = min(modes, key=lambda m: out[f"{m}_overhead_us"])
+    out["best_path"] = best
+    out["best_overhead_us"] = out[f"{best}_overhead_us"]
+    failed = args.check and out["best_overhead_us"] > OVERHEAD_GOAL_US
     if args.json:
         print(json.dumps(out))
-        return 0
-    print(f"{args.scenario}: {out['steps']} steps, median of {args.repeats} rounds "
-          f"(replay is the run: {out['replay_is_the_run']})")
-    print(f"  {'part':<28}{'us/step':>9}")
-    for p in PARTS:
-        print(f"  {p:<28}{out[p + '_us']:9.2f}")
-    print(f"  {'= the run, per step':<28}{out['run_step_us']:9.2f}")
-    print(f"  overhead over physics {overhead:.2f} us/step; physics / run {out['ratio']:.3f}")
-    print(f"  adaptive term per call: {out['adaptive_between_events_us']:.2f} us between events, "
-          f"{out['adaptive_at_events_us']:.2f} us at an event ({100 * out['event_fraction']:.1f} "
-          f"% of steps)")
-    if out["heading_every_steps"] and out["heading_call_us"]:
-        print(f"  heading loop: {out['heading_call_us']:.2f} us per call, every "
-              f"{out['heading_every_steps']} steps")
-    return 0
+    else:
+        print(f"{args.scenario}: {out['steps']} steps, median of {args.repeats} rounds "
+              f"(replay is the run: {out['replay_is_the_run']})")
+        print(f"  {'part (the Python loop)':<28}{'us/step':>9}")
+        for p in PARTS:
+            print(f"  {p:<28}{out[p + '_us']:9.2f}")
+        print(f"  {'= the run, per step':<28}{out['run_step_us']:9.2f}")
+        print(f"  overhead over physics {overhead:.2f} us/step; physics / run {out['ratio']:.3f}")
+        print(f"  adaptive term per call: {out['adaptive_between_events_us']:.2f} us between "
+              f"events, {out['adaptive_at_events_us']:.2f} us at an event "
+              f"({100 * out['event_fraction']:.1f} % of steps)")
+        if out["heading_every_steps"] and out["heading_call_us"]:
+            print(f"  heading loop: {out['heading_call_us']:.2f} us per call, every "
+                  f"{out['heading_every_steps']} steps")
+        for m in modes:
+            print(f"  path {m}: the run {out[f'{m}_run_step_us']:.2f} us/step, overhead over "
+                  f"physics {out[f'{m}_overhead_us']:.2f} us/step")
+    if args.check:
+        verdict = "above" if failed else "within"
+        print(f"bench_step: overhead {out['best_overhead_us']:.2f} us/step on the {best} path, "
+              f"{verdict} the goal {OVERHEAD_GOAL_US} us", file=sys.stderr)
+    return 1 if failed else 0
 
 
 if __name__ == "__main__":
