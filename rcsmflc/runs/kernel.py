@@ -75,8 +75,9 @@ SIZE = 100
 #: why a kernel call returned (the step it stopped at is the Python loop's, but for a
 #: runaway or a failed check: the kernel took that step, and the loop raises the fault)
 REASONS = ("end", "buffer_full", "noise_refill", "progress", "non_finite", "runaway",
-           "check_fault", "internal")
-R_END, R_FULL, R_NOISE, R_PROG, R_NONFIN, R_RUNAWAY, R_CHECKFAULT, R_INTERNAL = range(8)
+           "check_fault", "internal", "raised")
+(R_END, R_FULL, R_NOISE, R_PROG, R_NONFIN, R_RUNAWAY, R_CHECKFAULT, R_INTERNAL,
+ R_RAISED) = range(9)
 #: counts of the laws' own updates called from the kernel (events, answer watch)
 SCALLS, HCALLS = 61, 62
 #: rows a call writes at most (the buffers' size)
@@ -302,9 +303,12 @@ def _steps(s, rows, hrows, pk, pose_a, body_pa, body_qa, p0, sens, ctrl, xmat, q
         else:
             v_d = v_target
             a_d = 0.0
-        (u, sat, v_f, f_pd_n, f_rc_n, su, ssum, ssq, selast, sleft, sdu, s_watch,
-         called) = _hybrid(0, k, y, v_d, a_d, sat, v_f, su, ssum, ssq, selast, sleft, sdu,
-                           s_watch, alpha, m_kp, m_eff, u_min, u_max)
+        out = _hybrid(0, k, y, v_d, a_d, sat, v_f, su, ssum, ssq, selast, sleft, sdu, s_watch,
+                      alpha, m_kp, m_eff, u_min, u_max)
+        if out[9] < 0:  # the law's update raised (Ctrl-C): the step is not taken
+            reason = R_RAISED
+            break
+        (u, sat, v_f, f_pd_n, f_rc_n, su, ssum, ssq, selast, sleft, sdu, s_watch, called) = out
         f_n = u
         s[SCALLS] += called
         # -- the heading loop at its rate: HeadingLoop.update, its Hybrid, its RCSMFLC ----
@@ -313,9 +317,13 @@ def _steps(s, rows, hrows, pk, pose_a, body_pa, body_qa, p0, sens, ctrl, xmat, q
             psi_d = -math.atan(lat * inv_l)
             vv = y if y > 0.0 else 0.0
             r_d = 2.0 * vv * math.sin(psi_d - psi) * inv_l
+            out = _hybrid(1, nh, r, r_d, 0.0, rsat, rv_f, hu, hsum, hsq, helast, hleft, hdu,
+                          h_watch, r_alpha, r_mkp, r_meff, r_umin, r_umax)
+            if out[9] < 0:
+                reason = R_RAISED
+                break
             (delta, rsat, rv_f, rf_pd, rf_rc, hu, hsum, hsq, helast, hleft, hdu, h_watch,
-             called) = _hybrid(1, nh, r, r_d, 0.0, rsat, rv_f, hu, hsum, hsq, helast, hleft,
-                               hdu, h_watch, r_alpha, r_mkp, r_meff, r_umin, r_umax)
+             called) = out
             rf_n = delta
             s[HCALLS] += called
             _put(hrows, nh, (r, r, delta, r_d, rf_pd, rf_rc, lat, psi, float(k)))
@@ -469,6 +477,7 @@ class RoverKernel:
         self.addr = (self._fn_addr, plant.model._address, d._address)
         self._warn_counts = None
         self.run_v = 0.0
+        self._raised = None
 
     def counts(self) -> dict[str, int]:
         """How often the kernel returned to Python, by reason (:data:`REASONS`), and the
@@ -483,10 +492,15 @@ class RoverKernel:
         """:func:`_law_update`: the law's state set, its update called as its hybrid calls
         it, its inspection snapped where it acted (as the loop does after the step: the speed
         law's at step ``index``, the heading loop's at the heading row the kernel is about to
-        write)."""
+        write).  What the update raises is kept for :meth:`fault` (``_left`` -1 tells the
+        kernel): nothing may propagate through the compiled code."""
         law = self.h_law if which else self.law
         law.u, law._sum, law._sq, law._e_last, law._left, law._du = u, sum_, sq, e_last, left, du
-        f_rc = law.update(y, y_d, 0.0, sat)
+        try:
+            f_rc = law.update(y, y_d, 0.0, sat)
+        except BaseException as exc:  # Ctrl-C or SIGTERM lands here: raised after the call
+            self._raised = exc
+            return 0.0, u, sum_, sq, e_last, -1, du, False
         if which and law.events != self.h_last:
             self.h_last = self.h_snap(self._h_base + index)
         elif not which and law.events != self.last_events:
@@ -496,8 +510,8 @@ class RoverKernel:
 
     def __call__(self, k, stop, y, x, delta, h_next, pose_next, last_events, h_last):
         """The plain steps from step ``k``: the loop's locals in, the same after them out,
-        and first True unless the kernel's last step failed the plant's checks (then
-        :meth:`fault` raises the plant's fault)."""
+        and first True unless the kernel's last step was stopped (then :meth:`fault` raises
+        what stopped it)."""
         law, s, hyb, plant = self.law, self.s, self.hyb, self.plant
         obs = plant._obs
         self.last_events, self.h_last = last_events, h_last
@@ -564,10 +578,14 @@ class RoverKernel:
                 self.last_events, self.h_last)
 
     def fault(self) -> None:
-        """Raise the plant's fault that the kernel's last step met, as
-        :meth:`~rcsmflc.plants.rover.RoverPlant.step` does after its physics: a runaway
-        speed, or what :meth:`~rcsmflc.plants.rover.RoverPlant.check_state` finds."""
+        """Raise what stopped the kernel's last step: what a law's update raised (Ctrl-C),
+        or the plant's fault as :meth:`~rcsmflc.plants.rover.RoverPlant.step` raises it
+        after its physics, a runaway speed or what
+        :meth:`~rcsmflc.plants.rover.RoverPlant.check_state` finds."""
         plant = self.plant
+        if self._raised is not None:  # what a law's update raised, as the Python loop would
+            exc, self._raised = self._raised, None
+            raise exc
         if self.run_v is None:
             plant.check_state()
             raise RuntimeError("kernel: the plant's check found no fault the kernel found")
