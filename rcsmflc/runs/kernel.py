@@ -17,11 +17,15 @@ rows and pose samples.  What it leaves to Python:
 * a law's event (or its answer watch): the law's own :meth:`RCSMFLC.update` is called from
   inside the kernel (numba's ``objmode``) with the law's per-sample state, and the inspection
   snapped where it acted, as the loop does.  Events are where the law's remedies live, one
-  sample in twenty; a return to the Python loop for each cost more than the step it saved;
+  sample in twenty for each law on the rover; returning to the Python loop for each instead
+  cost about 60 us an event (the call's packing and the Python step), measured: the kernel
+  then saved 1.3 of the loop's 15 us a step;
 * a whole step, taken by the Python loop (the kernel returns before computing anything of
-  it): a refill of the noise block, the progress callback's step, a non-finite reading;
+  it): a refill of the noise block, the progress callback's step, a non-finite reading, a
+  full row buffer (0.2 % of the rover scenarios' steps);
 * a plant fault (a runaway speed, or what ``check_state`` finds): the kernel has stepped the
-  physics, so it keeps the step's state and the loop raises the plant's own fault.
+  physics, so it keeps the step's state and the loop raises the plant's own fault; and what
+  a law's update raises (Ctrl-C lands there), raised by the loop after the steps before it.
 
 Between two calls the Python objects hold the whole state: a call packs what it reads from
 the laws, the hybrids and the plant into one float64 array, and unpacks what it wrote.  Any
@@ -72,8 +76,9 @@ COUNTS, NSTEPS = 52, 63
  C_RUMAX, C_RON, C_TLIM, C_ADRV, C_ADRPOS, C_ROT, C_QD, C_NOISY, C_NBLOCK, C_CHECKN,
  C_PROGN, C_NB, C_HALFW, C_UPZ, C_FLIP, C_RUNAWAY) = range(64, 100)
 SIZE = 100
-#: why a kernel call returned (the step it stopped at is the Python loop's, but for a
-#: runaway or a failed check: the kernel took that step, and the loop raises the fault)
+#: why a kernel call returned: the step it stopped at is the Python loop's, but for a
+#: runaway or a failed check (the kernel took that step: the loop raises the plant's fault)
+#: and what a law's update raised (raised by the loop); ``internal`` is a bug, raised
 REASONS = ("end", "buffer_full", "noise_refill", "progress", "non_finite", "runaway",
            "check_fault", "internal", "raised")
 (R_END, R_FULL, R_NOISE, R_PROG, R_NONFIN, R_RUNAWAY, R_CHECKFAULT, R_INTERNAL,
@@ -102,7 +107,7 @@ def available() -> bool:
 
 
 def eligible(hyb, heading) -> bool:
-    """Whether the kernel can take this loop's plain steps: the speed loop a
+    """Whether the kernel can take this loop's steps: the speed loop a
     :class:`~rcsmflc.control.hybrid.Hybrid` without its derivative term around a plain
     :class:`~rcsmflc.control.rc_smflc.RCSMFLC`, and no heading loop or one of the same law
     (the kernel replicates these, and only these; any other loop runs in Python)."""
@@ -231,13 +236,14 @@ _law_event = _hybrid = _put = None  # compiled in _compiled
 
 def _steps(s, rows, hrows, pk, pose_a, body_pa, body_qa, p0, sens, ctrl, xmat, qvel, xpos,
            xquat, gxpos, warn, ix, noise, sides, fn, m_addr, d_addr):
-    """The plain steps from ``s[K]`` until a step is not plain (compiled by numba).
+    """The steps from ``s[K]`` until one is the Python loop's (compiled by numba).
 
     Each line replicates :meth:`Hybrid.update`, :meth:`RCSMFLC.update` (its per-sample part),
     :meth:`HeadingLoop.update`, :meth:`RoverPlant.step` (with :meth:`RoverPlant.check_state`)
-    and the loop's own step operation by operation, in the same order.  A step's values are
-    computed in temporaries and kept only once every check before the physics has passed;
-    the physics is the last thing a step does before its outputs.  Poses go straight into
+    and the loop's own step operation by operation, in the same order.  Whatever hands a step
+    to the Python loop is known at its start, before any of it is computed (a law's own
+    update cannot be taken back); a fault found after the physics keeps the step's state.
+    Poses go straight into
     the loop's sample arrays from row ``p0`` on; ``ix`` holds the warning counters' indices
     in ``warn`` and then the ground-touching geoms' y in ``gxpos``."""
     dt, ramp_s, a_ramp, v_target, x_end = s[C_DT], s[C_RAMP], s[C_ARAMP], s[C_VTGT], s[C_XEND]
@@ -422,7 +428,7 @@ def _steps(s, rows, hrows, pk, pose_a, body_pa, body_qa, p0, sens, ctrl, xmat, q
 
 class RoverKernel:
     """The kernel bound to one :class:`~rcsmflc.runs.rover_run.RoverLoop`: called from the
-    loop's inner while with the loop's own state, it runs the plain steps from there and
+    loop's inner while with the loop's own state, it runs the steps it can from there and
     returns the state after them (the Python loop then takes the next step itself).
 
     Parameters
@@ -509,7 +515,7 @@ class RoverKernel:
                 law._answer_watch is not None)
 
     def __call__(self, k, stop, y, x, delta, h_next, pose_next, last_events, h_last):
-        """The plain steps from step ``k``: the loop's locals in, the same after them out,
+        """The kernel's steps from step ``k``: the loop's locals in, the same after them out,
         and first True unless the kernel's last step was stopped (then :meth:`fault` raises
         what stopped it)."""
         law, s, hyb, plant = self.law, self.s, self.hyb, self.plant

@@ -314,9 +314,9 @@ class RoverLoop:
     progress : callable, optional
         Called with the share of the profile driven, once a simulated second.
     kernel : bool
-        Hand the plain steps to the compiled kernel (:mod:`rcsmflc.runs.kernel`, numba) where
-        it replicates the loop's laws (:func:`rcsmflc.runs.kernel.eligible`; else the Python
-        loop takes every step); the results are identical.
+        Hand the steps to the compiled kernel (:mod:`rcsmflc.runs.kernel`, numba) where it
+        replicates the loop's laws (:func:`rcsmflc.runs.kernel.eligible`; else the Python loop
+        takes every step); the results are identical.
 
     Attributes
     ----------
@@ -405,7 +405,7 @@ class RoverLoop:
                     stop = max_steps
                 while k < stop and x < x_end:
                     if kern is not None:
-                        # the plain steps compiled; the loop below takes the next one itself
+                        # the kernel's steps; the loop below takes the next one itself
                         (ok, k, y, x, delta, h_next, pose_next, last_events,
                          h_last) = kern(k, stop, y, x, delta, h_next, pose_next, last_events,
                                         h_last)
