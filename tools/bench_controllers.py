@@ -221,21 +221,21 @@ def welding_step_job() -> tuple[Job, int]:
     """The robust law's update on welding-step's own samples (module docstring, 1.), and the
     samples per episode."""
     from rcsmflc.runs import laws
-    from rcsmflc.runs.runner import discrete_plant, phase_reference
+    from rcsmflc.runs.runner import (
+        discrete_controller,
+        discrete_plant,
+        phase_reference,
+        reference_rate,
+    )
 
     scn = laws.load("welding-step", [], "rcsmflc", None)
-    w = scn.plant_section
     ref, phases, dt = phase_reference(scn)
-    # the set-point's rate as the runner gives it (a segment's own, not a smeared gradient)
-    rate = np.diff(np.concatenate([[w.y0], ref])) / dt
-    for _, a, b in phases:
-        rate[a] = rate[a + 1] if b - a > 1 else 0.0
+    rate = reference_rate(scn, ref, phases, dt)
+    plant = discrete_plant(scn)
 
     def make():
-        return controller.make("rcsmflc", laws.params_of(scn), dt, w.u_min, w.u_max,
-                               laws.where("rcsmflc"), u_initial=plant.u_initial)
+        return discrete_controller(scn, plant, dt)
 
-    plant = discrete_plant(scn)
     ctl = make()
     obs = plant.reset(scn.seed)
     inputs, outputs = [], []

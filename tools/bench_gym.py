@@ -45,7 +45,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import rcsmflc.gym as rg  # noqa: E402
 from rcsmflc.runs import laws  # noqa: E402
-from rcsmflc.runs.rover_run import RoverLoop, build_heading, build_hybrid, build_plant  # noqa: E402
+from rcsmflc.runs.rover_run import RoverLoop  # noqa: E402
 from rcsmflc.runs.trace import no_gc  # noqa: E402
 
 #: issue 30: an env step costs at most this many run steps
@@ -72,11 +72,7 @@ def env_chunks(env, policy, chunk: int) -> list[float]:
 def run_chunks(scenario: str, controller: str, chunk: int) -> tuple[list[float], int]:
     """The run's loop on the same episode, timed per ``chunk`` steps; and its steps."""
     scn = laws.load(scenario, [], controller, 0)
-    plant = build_plant(scn)
-    hyb = build_hybrid(scn, plant)
-    heading, every = build_heading(scn, plant)
-    obs = plant.reset(scn.seed)
-    loop = RoverLoop(scn, plant, hyb, hyb.adaptive, heading, every, obs.y, obs.position_m)
+    loop = RoverLoop.build(scn)
     out = []
     clock = time.process_time
     with no_gc():

@@ -95,14 +95,9 @@ def _loop_s(n: int, *columns: list) -> float:
 def timed_run(scn, kernel: bool, steps: int | None = None):
     """rcsmflc run's stepping loop (RoverLoop, as run_rover drives it) on one path, timed
     alone (``steps``: that many, else to the end); the loop and its process time, s."""
-    plant0 = build_plant(scn)
-    hyb0 = build_hybrid(scn, plant0)
-    heading0, every0 = build_heading(scn, plant0)
-    obs0 = plant0.reset(scn.seed)
-    loop = RoverLoop(scn, plant0, hyb0, hyb0.adaptive, heading0, every0, obs0.y,
-                     obs0.position_m, kernel=kernel)
+    loop = RoverLoop.build(scn, kernel=kernel)
     loop.wall_s = _timed(lambda: loop.advance(loop.max_steps if steps is None else steps))
-    return loop, hyb0
+    return loop, loop.hyb
 
 
 def measure(scenario: str, modes: list[str]) -> dict:

@@ -294,7 +294,7 @@ class RoverSpeedEnv(gym.Env):
         # every one.  A numpy call per step (a copy of one buffer), after a physics step that
         # left the caches cold, was the largest single cost of the step after the physics
         n_obs = len(OBSERVATION)
-        views, row, o, obs_mv = (), _OBS_BLOCK, 0, None
+        views, row, obs_mv = (), _OBS_BLOCK, None
         # phases by the foremost contact, as the run enters them
         blend = [float(b) - plant.front_contact_m for b in plant.profile.blend_starts_m]
         names, phase = segment_names(scn, plant), 0
@@ -334,12 +334,12 @@ class RoverSpeedEnv(gym.Env):
             e_prev = e
             if row == _OBS_BLOCK:
                 block = np.empty((_OBS_BLOCK, n_obs))
-                views, obs_mv, row, o = list(block), memoryview(block.reshape(-1)), 0, 0
+                views, obs_mv, row = list(block), memoryview(block.reshape(-1)), 0
+            o = row * n_obs
             obs_mv[o], obs_mv[o + 1], obs_mv[o + 2], obs_mv[o + 3] = e, rate, v_d, a_d
             obs_mv[o + 4], obs_mv[o + 5], obs_mv[o + 6] = last, pitch, sat
             obs = views[row]
             row += 1
-            o += n_obs
             info = {"grade": grade, "phase": names[phase], "t_s": t, "x_m": x}
             if loop is None:  # reset: the loop is made at the first step (a policy binds its
                 f = yield obs, info  # law after reset)
@@ -351,7 +351,6 @@ class RoverSpeedEnv(gym.Env):
             else:
                 f = yield obs, reward, False, False, info
             act.value = f
-            stop = None
             try:
                 end = advance(every)
             except STOPS[1:] as exc:  # a plant fault (or a float error): the episode ends

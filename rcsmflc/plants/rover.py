@@ -430,7 +430,7 @@ class RoverPlant:
         sensors = self._sensors
         v = sensors[self._adr_v]
         if not abs(v) < RUNAWAY_SPEED_MPS:  # also False for NaN
-            self._fault(f"forward speed is {v:.4g} m/s; {self._warning_cause()}")
+            self._runaway(v)
         if k == self._check_at:
             self._check_at = k + _CHECK_EVERY
             self.check_state()
@@ -597,6 +597,10 @@ class RoverPlant:
         up_z = self._xmat[self._up_z_index]
         if up_z < FLIP_UP_Z:
             self._fault(f"robot flipped (chassis up-axis z = {up_z:.2f} < {FLIP_UP_Z})")
+
+    def _runaway(self, v_mps: float) -> None:
+        """The fault of a NaN or runaway forward speed ``v_mps`` after a step."""
+        self._fault(f"forward speed is {v_mps:.4g} m/s; {self._warning_cause()}")
 
     def _fault(self, cause: str, before: bool = False) -> None:
         # time from the step count: the state (and data.time) may be invalid by now

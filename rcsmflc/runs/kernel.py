@@ -528,23 +528,18 @@ class RoverKernel:
         p0 = pose_p.n
         h_law = self.h_law
         s[SWATCH] = law._answer_watch is not None
+        s[:RD] = (
+            k, stop, y, x, delta, h_next, pose_next, law.u, law._sum, law._sq,
+            law._e_last, law._left, law._du, hyb._v_f, hyb.saturation, hyb.f_pd_n,
+            hyb.f_rc_n, hyb.f_n, plant.steps, plant._tau, plant._delta, plant._lim,
+            plant.speed_clipped, plant._noise_i, plant._check_at, obs.y_true, p0)
         if h_law is not None:
             heading, rate = self.heading, self.rate
             self._h_base = len(self.h_rows)
-            s[:NSTATE] = (
-                k, stop, y, x, delta, h_next, pose_next, law.u, law._sum, law._sq,
-                law._e_last, law._left, law._du, hyb._v_f, hyb.saturation, hyb.f_pd_n,
-                hyb.f_rc_n, hyb.f_n, plant.steps, plant._tau, plant._delta, plant._lim,
-                plant.speed_clipped, plant._noise_i, plant._check_at, obs.y_true, p0,
+            s[RD:NSTATE] = (
                 heading.r_d, rate._v_f, rate.saturation, rate.f_pd_n, rate.f_rc_n, rate.f_n,
                 h_law.u, h_law._sum, h_law._sq, h_law._e_last, h_law._left, h_law._du,
                 h_law._answer_watch is not None)
-        else:
-            s[:RD] = (
-                k, stop, y, x, delta, h_next, pose_next, law.u, law._sum, law._sq,
-                law._e_last, law._left, law._du, hyb._v_f, hyb.saturation, hyb.f_pd_n,
-                hyb.f_rc_n, hyb.f_n, plant.steps, plant._tau, plant._delta, plant._lim,
-                plant.speed_clipped, plant._noise_i, plant._check_at, obs.y_true, p0)
         sens, ctrl, xmat, qvel, xpos, xquat, gxpos, warn, ix = self.views
         _ACTIVE.kernel = self
         n = self._fn(s, self.rows, self.hrows, self.pk, pose_p._a, body_p._a, body_q._a, p0,
@@ -595,4 +590,4 @@ class RoverKernel:
         if self.run_v is None:
             plant.check_state()
             raise RuntimeError("kernel: the plant's check found no fault the kernel found")
-        plant._fault(f"forward speed is {self.run_v:.4g} m/s; {plant._warning_cause()}")
+        plant._runaway(self.run_v)

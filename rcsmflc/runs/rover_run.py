@@ -367,6 +367,18 @@ class RoverLoop:
         next(steps)
         self.advance = steps.send
 
+    @classmethod
+    def build(cls, scn: Scenario, *, bodies: bool = False, progress=None,
+              kernel: bool = False) -> RoverLoop:
+        """The scenario's loop as ``rcsmflc run`` steps it: its plant (reset to the scenario's
+        seed), the hybrid speed law with the scenario's adaptive term, the heading loop."""
+        plant = build_plant(scn)
+        hyb = build_hybrid(scn, plant)
+        heading, h_every = build_heading(scn, plant)
+        obs = plant.reset(scn.seed)
+        return cls(scn, plant, hyb, hyb.adaptive, heading, h_every, obs.y, obs.position_m,
+                   bodies=bodies, progress=progress, kernel=kernel)
+
     def set_point(self, k: int) -> float:
         """The desired speed at step ``k``, m/s (computed as the loop does)."""
         t = k * self.dt_s
@@ -483,18 +495,14 @@ def run_rover(scn: Scenario, progress=None, *, partial: bool = False,
     samples, for the recording's 3-D view; and a URDF robot's visual meshes are loaded into
     the result's ``visuals``.
     """
-    plant = build_plant(scn)
-    hyb = build_hybrid(scn, plant)
-    heading, h_every = build_heading(scn, plant)
+    loop = RoverLoop.build(scn, bodies=bodies, progress=progress,
+                           kernel=kernel_mod.mode() == "numba")
     visuals = None
     if bodies:
         try:  # loaded now: a URDF's broken visual mesh is bad input, found before the run
-            visuals = plant.visual_bodies()
+            visuals = loop.plant.visual_bodies()
         except RobotError as exc:
             raise ConfigError(str(exc)) from None
-    obs = plant.reset(scn.seed)
-    loop = RoverLoop(scn, plant, hyb, hyb.adaptive, heading, h_every, obs.y, obs.position_m,
-                     bodies=bodies, progress=progress, kernel=kernel_mod.mode() == "numba")
     stop = None
     wall0 = time.perf_counter()
     with no_gc():
@@ -506,4 +514,4 @@ def run_rover(scn: Scenario, progress=None, *, partial: bool = False,
             stop = exc
             loop.trim()
     loop.wall_s = time.perf_counter() - wall0
-    return loop.finish(scn, hyb, stop, visuals)
+    return loop.finish(scn, loop.hyb, stop, visuals)

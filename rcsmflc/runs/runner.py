@@ -88,17 +88,28 @@ def discrete_plant(scn: Scenario) -> LTIPlant:
                     w.allow_unstable)
 
 
-def _run_discrete(scn: Scenario, progress=None, partial: bool = False) -> RunResult:
+def discrete_controller(scn: Scenario, plant: LTIPlant, dt: float):
+    """The scenario's law on a discrete plant, with a bumpless start: it takes over the plant
+    at rest from the input holding it."""
     w = scn.plant_section
-    ref, phases, dt = phase_reference(scn)
-    plant = discrete_plant(scn)
-    # bumpless start: the controller takes over the plant at rest from the input holding it
-    ctl = controllers.make(scn.controller_name, laws.params_of(scn), dt, w.u_min, w.u_max,
-                           laws.where(scn.controller_name), u_initial=plant.u_initial)
-    # A piecewise set-point: its rate is that of the segment, not a smeared gradient.
-    rate = np.diff(np.concatenate([[w.y0], ref])) / dt
+    return controllers.make(scn.controller_name, laws.params_of(scn), dt, w.u_min, w.u_max,
+                            laws.where(scn.controller_name), u_initial=plant.u_initial)
+
+
+def reference_rate(scn: Scenario, ref: np.ndarray, phases, dt: float) -> np.ndarray:
+    """The set-point's rate at each sample of :func:`phase_reference`'s ``ref``: a piecewise
+    set-point's is that of its segment, not a smeared gradient."""
+    rate = np.diff(np.concatenate([[scn.plant_section.y0], ref])) / dt
     for _, a, b in phases:
         rate[a] = rate[a + 1] if b - a > 1 else 0.0
+    return rate
+
+
+def _run_discrete(scn: Scenario, progress=None, partial: bool = False) -> RunResult:
+    ref, phases, dt = phase_reference(scn)
+    plant = discrete_plant(scn)
+    ctl = discrete_controller(scn, plant, dt)
+    rate = reference_rate(scn, ref, phases, dt)
     trials = getattr(ctl, "trials", 1)
     rec = Recorder(ctl)
     stop = None

@@ -13,6 +13,7 @@ import pytest
 from rcsmflc.cli import main
 from rcsmflc.runs import kernel
 from rcsmflc.runs import scenario as scenarios
+from rcsmflc.runs.rover_run import RoverLoop
 from rcsmflc.runs.runner import run
 
 needs_numba = pytest.mark.skipif(not kernel.available(), reason="numba is not installed")
@@ -64,6 +65,11 @@ def test_kernel_run_is_the_python_run_exactly(monkeypatch):
     assert _summary(py) == _summary(nb)
     assert py_calls == nb_calls and len(py_calls) >= 10
     assert py.summary["steps"] > 6000
+    # the same loop built as run_rover builds it: the kernel, not the Python loop, took them
+    loop = RoverLoop.build(scenarios.load("rover-sideslope", SIDESLOPE), kernel=True)
+    loop.advance(loop.max_steps)
+    assert loop.k == py.summary["steps"]
+    assert loop.kernel is not None and loop.kernel.counts()["kernel_steps"] > 0.9 * loop.k
 
 
 @needs_numba
