@@ -58,7 +58,11 @@ class RCCore(Controller):
 
     def _fit(self, lo: float, hi: float) -> tuple[float, float]:
         """Shift/clip ``[lo, hi]`` into the actuator limits, keeping a non-zero width."""
-        width = min(hi - lo, self.u_max - self.u_min)
+        # min() written out (the same value; a builtin call costs ~0.25 us on CPython 3.11,
+        # and this runs at most events of the robust law)
+        width, u_range = hi - lo, self.u_max - self.u_min
+        if u_range < width:
+            width = u_range
         if lo < self.u_min:
             lo, hi = self.u_min, self.u_min + width
         if hi > self.u_max:
@@ -74,7 +78,9 @@ class RCCore(Controller):
         """Eq. (44)/Fig. 18: the universe becomes the bracket between the two last values
         (widened by ``margin`` of its width on each side, at least ``min_width`` wide)."""
         lo, hi = (u_a, u_b) if u_a <= u_b else (u_b, u_a)
-        width = max((hi - lo) * (1.0 + 2.0 * margin), min_width)
+        width = (hi - lo) * (1.0 + 2.0 * margin)
+        if min_width > width:  # max(), written out as in _fit
+            width = min_width
         mid = 0.5 * (lo + hi)
         self._set_universe(*self._fit(mid - 0.5 * width, mid + 0.5 * width))
         self.crossings += 1

@@ -43,6 +43,9 @@ class BracketSearch:
         self.u_range = u_range
         #: the narrowest universe (n subsets of the floor of delta)
         self.min_width = p.n_subsets * p.min_delta_frac * u_range
+        # the bounds of delta: the floor (the narrowest universe's subset) and range / n
+        self.delta_floor = self.min_width / p.n_subsets
+        self.delta_ceil = u_range / p.n_subsets
         self.side = 0
         self.sigma_prev = math.nan
         self.moved = 0.0  # the last event's step of u (0 where it held)
@@ -67,9 +70,14 @@ class BracketSearch:
             where sigma turned back toward 0 for the first time after a crossing: the events
             ``since`` it are the plant's lag, for the law to measure.
         """
+        # min()/max() written as conditional expressions (the same values, NaN and ties
+        # included: max(a, b) is ``b if b > a else a``): each builtin costs ~0.25 us on
+        # CPython 3.11, as much as the rest of a line, and this runs at every event
         p = self.p
         self.since += 1
-        self.peak = max(self.peak, abs(ebar))
+        ebar_abs = abs(ebar)
+        if ebar_abs > self.peak:
+            self.peak = ebar_abs
         last_side, self.side = self.side, side
         sigma_prev, self.sigma_prev = self.sigma_prev, sigma
         self.crossed = self.answered = False
@@ -86,18 +94,23 @@ class BracketSearch:
         if progress > 0 and self.lag_open:
             self.lag_open = False
             self.answered = True
-        outgrown = abs(ebar) > NEW_EXCURSION_RATIO * max(self.peak_last, p.noise_sigmas * sem)
+        noise = p.noise_sigmas * sem
+        peak_last = self.peak_last
+        outgrown = ebar_abs > NEW_EXCURSION_RATIO * (noise if noise > peak_last else peak_last)
         if progress <= 0 and p.lag_refractory and not moving \
                 and self.since <= lag_events and not outgrown:
             # the plant has not answered the crossing yet: wait (unless the error has
             # outgrown the last excursion: a new disturbance, not the old one's lag)
             d = delta
         elif progress > 0 and self.moved > 0:
-            # secant on sigma(u): a fraction of the step that would land sigma on 0
+            # secant on sigma(u): a fraction of the step that would land sigma on 0, within
+            # a factor expand_factor of the present delta
             d = p.landing * abs(sigma) * self.moved / progress
-            d = min(max(d, delta / p.expand_factor), delta * p.expand_factor)
+            d_lo, d_hi = delta / p.expand_factor, delta * p.expand_factor
+            d = d_lo if d_lo > d else d
+            d = d_hi if d_hi < d else d
         else:
             d = delta * p.expand_factor  # no progress: widen the search
             self.expansions += 1
-        n = p.n_subsets
-        return min(max(d, self.min_width / n), self.u_range / n)
+        d = self.delta_floor if self.delta_floor > d else d
+        return self.delta_ceil if self.delta_ceil < d else d

@@ -61,13 +61,16 @@ class SigmaPredictor:
             sigma, side = self.over_span(ebar, sem, prev, sem_prev, 1, lead_events, y_d_abs)
         # rate_span_frac: a rate lost in noise is read again over a span of the lead
         hist = self._hist
-        span = min(len(hist), int(lead_events * self.rate_span_frac))
-        if not side and span > 1:
-            e_then, sem_then = hist[-span]
-            sig_span, side = self.over_span(ebar, sem, e_then, sem_then, span, lead_events,
-                                            y_d_abs)
-            if side:
-                sigma = sig_span
+        if not side:
+            span = int(lead_events * self.rate_span_frac)
+            if len(hist) < span:  # min() written out: a builtin call costs ~0.25 us
+                span = len(hist)
+            if span > 1:
+                e_then, sem_then = hist[-span]
+                sig_span, side = self.over_span(ebar, sem, e_then, sem_then, span,
+                                                lead_events, y_d_abs)
+                if side:
+                    sigma = sig_span
         hist.append((ebar, sem))
         return sigma, side
 
@@ -77,9 +80,12 @@ class SigmaPredictor:
         its side, judged on its standard error (both means' errors propagated)."""
         k = lead_events / span
         sigma = ebar + k * (ebar - e_then)
-        # :meth:`judge`, written out: this runs at every event
-        thr = max(self.noise_sigmas * math.hypot((1.0 + k) * sem, k * sem_then),
-                  ROUNDING_REL * y_d_abs)
+        # :meth:`judge`, written out: this runs at every event (and its max() as a
+        # conditional expression, the same value: a builtin call costs ~0.25 us)
+        thr = self.noise_sigmas * math.hypot((1.0 + k) * sem, k * sem_then)
+        rounding = ROUNDING_REL * y_d_abs
+        if rounding > thr:
+            thr = rounding
         return sigma, 1 if sigma > thr else (-1 if sigma < -thr else 0)
 
     def judge(self, sigma: float, sem_s: float, y_d_abs: float) -> int:

@@ -257,4 +257,5 @@ class LagFit:
         if not (b > 0 and sse <= (1.0 - LAG_ID_SHARE) * sse_without_u):
             return None  # y does not follow u as a lag: not the plant's answer to the law
         # a lag longer than the span it was fitted on is not resolved by it
-        return min(-period_s / math.log(a), n * period_s)
+        lag, span_s = -period_s / math.log(a), n * period_s
+        return span_s if span_s < lag else lag  # min(), written out: it runs at every event
