@@ -79,6 +79,12 @@ class RCSMFLC(RCCore):
 
     name = "rcsmflc"
     Params = RCParams
+    # the law's own state in slots: with the base class's 14 attributes, 34 in the instance's
+    # dict would pass CPython's 30 shared keys, and every attribute access would turn into a
+    # dict lookup (~20 % slower, measured: most of an event is attribute access)
+    __slots__ = ("_predictor", "_search", "_timing", "_answer", "_answer_watch", "_ramp",
+                 "_rate", "_sum", "_sq", "_ysum", "_usum", "_nsum", "_moving", "_fit_moving",
+                 "_u_first", "_e_last", "_left", "_du", "_cold", "_u_side")
 
     def reset(self) -> None:
         p = self.p

@@ -194,14 +194,12 @@ class PlantTiming:
         dead time measured, the lead becomes it plus the dead time, at most ``LAG_ID_CAP``
         times what it was (for the take-back and the hold after it, and what follows)."""
         period_s = self.m * self.dt_s
-        lag_s = self.fit.lag_s(period_s, self.u_range)
-        if lag_s is None:
-            return
         # the fit is a lag: compared with, and added to, the lead beyond the dead time
         # measured (on the 0.99 pole behind 10 samples: fit 1.17 s, lead 0.48 s of which
-        # 0.1 s is the dead time)
+        # 0.1 s is the dead time); a lag the comparison would not take is not checked further
         lag_lead_s = self.k * period_s - self.dead_s
-        if lag_s + 0.5 * period_s > LAG_ID_RATIO * lag_lead_s:
+        lag_s = self.fit.lag_s(period_s, self.u_range, LAG_ID_RATIO * lag_lead_s)
+        if lag_s is not None:
             lag_s = min(lag_s, LAG_ID_CAP * lag_lead_s)
             self.fit_lag_s = min(lag_s, MAX_EVENT_PERIOD_S)  # lead_s's bound
             self.raise_lead()
@@ -231,11 +229,16 @@ class LagFit:
         self._s = (n + 1.0, sy + yp, su + up, sy1 + ybar, syy + yp * yp, suu + up * up,
                    syu + yp * up, syy1 + yp * ybar, suy1 + up * ybar, sy1y1 + ybar * ybar)
 
-    def lag_s(self, period_s: float, u_range: float) -> float | None:
+    def lag_s(self, period_s: float, u_range: float,
+              beyond_s: float = -math.inf) -> float | None:
         """The fitted lag, s, or ``None`` where the fit is not believed: fewer than
         ``LAG_ID_MIN_EVENTS`` rows, u or y not moved beyond rounding, no excitation beyond
         a common trend, no pole in (0, 1), u not raising y (eq. 46's ``b_hat > 0``) or
-        explaining less than ``LAG_ID_SHARE`` of y's motion.  At most the span fitted."""
+        explaining less than ``LAG_ID_SHARE`` of y's motion.  At most the span fitted.
+
+        ``beyond_s``: the lag is wanted only where, with half a period (the means' age), it
+        is longer than this; shorter, ``None`` at once, without the fit's last checks (a
+        hold asks at every event, and its lag is mostly the lead's, not beyond it)."""
         n, sy, su, sy1, syy, suu, syu, syy1, suy1, sy1y1 = self._s
         if n < LAG_ID_MIN_EVENTS:
             return None
@@ -251,11 +254,16 @@ class LagFit:
         a = (cyy1 * cuu - cuy1 * cyu) / det
         if not 0.0 < a < 1.0:
             return None
+        # a lag longer than the span it was fitted on is not resolved by it (min() written
+        # out: a builtin call costs ~0.25 us on CPython 3.11, and this runs at every event)
+        lag, span_s = -period_s / math.log(a), n * period_s
+        if span_s < lag:
+            lag = span_s
+        if not lag + 0.5 * period_s > beyond_s:
+            return None
         b = (cuy1 * cyy - cyy1 * cyu) / det
         c11 = sy1y1 - sy1 * sy1 / n
         sse, sse_without_u = c11 - a * cyy1 - b * cuy1, c11 - cyy1 * cyy1 / cyy
         if not (b > 0 and sse <= (1.0 - LAG_ID_SHARE) * sse_without_u):
             return None  # y does not follow u as a lag: not the plant's answer to the law
-        # a lag longer than the span it was fitted on is not resolved by it
-        lag, span_s = -period_s / math.log(a), n * period_s
-        return span_s if span_s < lag else lag  # min(), written out: it runs at every event
+        return lag
