@@ -167,12 +167,16 @@ class RCSMFLC(RCCore):
         ebar = self._sum / m
         # noise from successive differences: a smooth trend within the period is not noise
         sem = math.sqrt(0.5 * self._sq) / m
-        n_mov = self._nsum
-        ybar, ubar = (self._ysum / n_mov, self._usum / n_mov) if n_mov else (0.0, 0.0)
+        self._sum = self._sq = 0.0
         moving = self._moving
-        self._sum = self._sq = self._ysum = self._usum = 0.0
-        self._nsum = 0
-        self._moving = False
+        if moving:  # the ramp's sums, touched only while the set-point moves
+            n_mov = self._nsum
+            ybar, ubar = self._ysum / n_mov, self._usum / n_mov
+            self._ysum = self._usum = 0.0
+            self._nsum = 0
+            self._moving = False
+        else:
+            ybar = ubar = 0.0
         return self._event(ebar, sem, moving, ybar, ubar, saturation, y, y_d)
 
     # -- per event: the parts in order ------------------------------------------------------

@@ -174,12 +174,15 @@ class PlantTiming:
         and the excursions (the last, ``peak_last``, against the last on its side,
         ``peak_same``) do not decay."""
         p = self.p
-        self.lag_events = max(self.lag_events * LAG_DECAY, float(since))
+        # max() of two floats written out (the same value): a builtin call costs ~0.25 us
+        decayed, lag = self.lag_events * LAG_DECAY, float(since)
+        self.lag_events = lag if lag > decayed else decayed
         self.lags.append(since)
         if p.lag_lead:
             # the lead covers at least the shortest recent lag: a disturbance only lengthens
             # the apparent lag, the plant's own is the lower envelope
-            self.k = max(self.k0, float(min(self.lags)))
+            shortest = float(min(self.lags))
+            self.k = shortest if shortest > self.k0 else self.k0
         cycle_ratio = MOVING_CYCLE_RATIO if moving else CYCLE_RATIO
         # events too short for the plant: a limit cycle, or a dead time they do not cover
         return bool(p.stretch_events and len(self.lags) == self.lags.maxlen
@@ -242,14 +245,15 @@ class LagFit:
         n, sy, su, sy1, syy, suu, syu, syy1, suy1, sy1y1 = self._s
         if n < LAG_ID_MIN_EVENTS:
             return None
-        # centred normal equations of (a, b)
+        # centred normal equations of (a, b); the checks below in the order that leaves
+        # the lag's own (``beyond_s``) to the pole, the others after it: any that fails is
+        # None, so the order changes nothing but the work done
         cyy, cuu, cyu = syy - sy * sy / n, suu - su * su / n, syu - sy * su / n
         cyy1, cuy1 = syy1 - sy * sy1 / n, suy1 - su * sy1 / n
-        if not (cuu > n * (LAG_ID_MOVED_REL * u_range) ** 2
-                and cyy > n * (LAG_ID_MOVED_REL * sy / n) ** 2):
-            return None  # nothing moved beyond what the sums' rounding leaves: no data
         det = cyy * cuu - cyu * cyu
-        if not det > 1e-12 * cyy * cuu:  # no excitation beyond the ramp itself
+        # no excitation beyond the ramp itself (det > 0: implied where the variances pass
+        # the "moved" check below, needed here to divide by it before that check)
+        if not (det > 1e-12 * cyy * cuu and det > 0.0):
             return None
         a = (cyy1 * cuu - cuy1 * cyu) / det
         if not 0.0 < a < 1.0:
@@ -261,6 +265,9 @@ class LagFit:
             lag = span_s
         if not lag + 0.5 * period_s > beyond_s:
             return None
+        if not (cuu > n * (LAG_ID_MOVED_REL * u_range) ** 2
+                and cyy > n * (LAG_ID_MOVED_REL * sy / n) ** 2):
+            return None  # nothing moved beyond what the sums' rounding leaves: no data
         b = (cuy1 * cyy - cyy1 * cyu) / det
         c11 = sy1y1 - sy1 * sy1 / n
         sse, sse_without_u = c11 - a * cyy1 - b * cuy1, c11 - cyy1 * cyy1 / cyy
