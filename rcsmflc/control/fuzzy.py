@@ -171,10 +171,11 @@ def infer_shift(
 ) -> float:
     """One inference of the increase/decrease rule base over ``n`` subsets of ``[lo, hi]``.
 
-    Fuzzifies ``u`` (singleton), fires the rules ``U_i -> U_{i +/- 1}`` with product
-    inference and defuzzifies by centre of gravity (eq. 45).  With triangular subsets this
-    equals ``u + direction * delta`` between operating points (Fig. 17); with Gaussians it is
-    a smooth, monotone interpolation of the same operating points.
+    Fuzzifies ``u`` (singleton), fires the rules ``U_i -> U_{i +/- 1}`` (``direction`` +1 or
+    -1) with product inference and defuzzifies by centre of gravity (eq. 45).  With
+    triangular subsets this equals ``u + direction * delta`` between operating points
+    (Fig. 17); with Gaussians it is a smooth, monotone interpolation of the same operating
+    points.
     """
     delta = (hi - lo) / n
     c0 = lo + 0.5 * delta
@@ -192,10 +193,13 @@ def infer_shift(
             i = m - 1
         w = pos - i
         w = 1.0 if w > 1.0 else w  # rounding at the last centre
-        j_lo = i + direction
-        j_lo = 0 if j_lo < 0 else (m if j_lo > m else j_lo)
-        j_hi = i + 1 + direction
-        j_hi = 0 if j_hi < 0 else (m if j_hi > m else j_hi)
+        # the rules of the two firing subsets U_i, U_{i+1}: their consequents one subset
+        # up (down), the edge's own subset at the edge (0 <= i <= m - 1, so only one
+        # clamp can bind in each direction)
+        if direction > 0:
+            j_lo, j_hi = i + 1, (m if i + 2 > m else i + 2)
+        else:
+            j_lo, j_hi = (0 if i < 1 else i - 1), i
         return (1.0 - w) * (c0 + j_lo * delta) + w * (c0 + j_hi * delta)
     centres = tuple(c0 + i * delta for i in range(n))
     mu = membership_degrees(u, lo, delta, n, shape, sigma_factor)

@@ -73,7 +73,6 @@ class BracketSearch:
         # min()/max() written as conditional expressions (the same values, NaN and ties
         # included: max(a, b) is ``b if b > a else a``): each builtin costs ~0.25 us on
         # CPython 3.11, as much as the rest of a line, and this runs at every event
-        p = self.p
         self.since += 1
         ebar_abs = abs(ebar)
         if ebar_abs > self.peak:
@@ -90,27 +89,37 @@ class BracketSearch:
             self.since = 0
             self.lag_open = self.crossed = True
             return None
+        p = self.p
         progress = abs(sigma_prev) - abs(sigma)
-        if progress > 0 and self.lag_open:
-            self.lag_open = False
-            self.answered = True
-        noise = p.noise_sigmas * sem
-        peak_last = self.peak_last
-        outgrown = ebar_abs > NEW_EXCURSION_RATIO * (noise if noise > peak_last else peak_last)
-        if progress <= 0 and p.lag_refractory and not moving \
-                and self.since <= lag_events and not outgrown:
-            # the plant has not answered the crossing yet: wait (unless the error has
-            # outgrown the last excursion: a new disturbance, not the old one's lag)
+        if progress > 0:
+            if self.lag_open:
+                self.lag_open = False
+                self.answered = True
+            if self.moved > 0:
+                # secant on sigma(u): a fraction of the step that would land sigma on 0,
+                # within a factor expand_factor of the present delta
+                d = p.landing * abs(sigma) * self.moved / progress
+                d_lo, d_hi = delta / p.expand_factor, delta * p.expand_factor
+                d = d_lo if d_lo > d else d
+                d = d_hi if d_hi < d else d
+            else:
+                d = self._widen(delta)
+        elif progress <= 0 and p.lag_refractory and not moving and self.since <= lag_events \
+                and not self._outgrown(ebar_abs, sem):
+            # the plant has not answered the crossing yet: wait
             d = delta
-        elif progress > 0 and self.moved > 0:
-            # secant on sigma(u): a fraction of the step that would land sigma on 0, within
-            # a factor expand_factor of the present delta
-            d = p.landing * abs(sigma) * self.moved / progress
-            d_lo, d_hi = delta / p.expand_factor, delta * p.expand_factor
-            d = d_lo if d_lo > d else d
-            d = d_hi if d_hi < d else d
         else:
-            d = delta * p.expand_factor  # no progress: widen the search
-            self.expansions += 1
+            d = self._widen(delta)
         d = self.delta_floor if self.delta_floor > d else d
         return self.delta_ceil if self.delta_ceil < d else d
+
+    def _widen(self, delta: float) -> float:
+        """No progress: the search widens by ``expand_factor``."""
+        self.expansions += 1
+        return delta * self.p.expand_factor
+
+    def _outgrown(self, ebar_abs: float, sem: float) -> bool:
+        """Whether the error ``|ebar|`` has outgrown the last excursion (its peak, or the noise
+        threshold if larger): a new disturbance, not the old one's lag."""
+        noise, peak_last = self.p.noise_sigmas * sem, self.peak_last
+        return ebar_abs > NEW_EXCURSION_RATIO * (noise if noise > peak_last else peak_last)

@@ -217,9 +217,8 @@ class RCSMFLC(RCCore):
         # the next period's ramp toward the target (``interpolate``); a stretch in this event
         # (``_stretch``) makes the next period, and its mean, longer
         m = self._left = self._timing.m
-        self._du = (target - self.u) / m if self.p.interpolate and m > 1 else 0.0
-        out = self._limit(self.u + self._du if self._du else target)
-        self._u_first = out
+        du = self._du = (target - self.u) / m if self.p.interpolate and m > 1 else 0.0
+        out = self._u_first = self._limit(self.u + du if du else target)
         return out
 
     def _move(self, sigma: float, side: int, ebar: float, sem: float, moving: bool,
@@ -227,28 +226,28 @@ class RCSMFLC(RCCore):
         """Steps 2-5 where sigma (1.) is measurable on ``side``: the direction, the search's
         step (:class:`BracketSearch`) and the inference; the new target of u (u itself where
         the actuator saturates that way)."""
-        timing = self._timing
-        self.mode = -side  # eq. (46): b_hat = 1 > 0, so u rises when y is predicted below y_d
-        search = self._search
-        d = search.step(sigma, side, ebar, sem, self.delta, moving, timing.lag_events)
+        # eq. (46): b_hat = 1 > 0, so u rises when y is predicted below y_d
+        mode = self.mode = -side
+        u, search = self.u, self._search  # u holds until the target (the universe moves)
+        d = search.step(sigma, side, ebar, sem, self.delta, moving, self._timing.lag_events)
         if search.crossed:  # eq. (44): the universe narrows to the bracket
-            self._narrow(self._u_side[-side], self.u, self.p.bracket_margin, search.min_width)
+            self._narrow(self._u_side[-side], u, self.p.bracket_margin, search.min_width)
         elif d is not None:
-            if search.answered and timing.measure_lag(search.since, search.peak_last,
-                                                      search.peak_same, moving):
+            if search.answered and self._timing.measure_lag(search.since, search.peak_last,
+                                                            search.peak_same, moving):
                 self._stretch()
             self._place(d)
-        self._u_side[side] = self.u
-        if self.p.anti_windup and saturation == self.mode:
+        self._u_side[side] = u
+        if self.p.anti_windup and saturation == mode:
             self.events += 1  # pushing further into a saturated actuator only winds up
             search.moved = 0.0
-            return self.u
-        target = self._shift(self.mode)
-        if (target - self.u) * self.mode < 0:
+            return u
+        target = self._shift(mode)
+        if (target - u) * mode < 0:
             # the universe, fitted against an actuator limit, left u beyond its outermost
             # operating point, where the rule base's step points back: step toward the limit
-            target = self._clip(self.u + self.mode * self.delta)
-        search.moved = abs(target - self.u)
+            target = self._clip(u + mode * self.delta)
+        search.moved = abs(target - u)
         self._cold = False
         return target
 
@@ -283,31 +282,35 @@ class RCSMFLC(RCCore):
         to the lag fit); at the ramp's stop its lead taken back (the ramp's fit believed);
         while the set-point holds, the hold's fit."""
         p, timing = self.p, self._timing
-        fit = timing.fit
-        if p.ramp_gain and moving:
-            # the set-point's change over the next event at its latest rate (a ramp's: its
-            # change per event; the last moving one's at its stop, for the take-back)
-            self._ramp.set_step(self._rate * timing.m * self.dt_s)
-        if moving and p.ramp_drift and self.crossings:
-            if p.ramp_lag_id:
-                fit.add(ybar, ubar)
-            target = self._follow(target)
-        else:
-            if self._ramp.drift and p.ramp_takeback:
+        fit, ramp = timing.fit, self._ramp
+        if moving:
+            if p.ramp_gain:
+                # the set-point's change over the next event at its latest rate (a ramp's:
+                # its change per event; the last moving one's at its stop, for the take-back)
+                ramp.set_step(self._rate * timing.m * self.dt_s)
+            if p.ramp_drift and self.crossings:
+                if p.ramp_lag_id:
+                    fit.add(ybar, ubar)
+                self._fit_moving = True
+                return self._follow(target)
+        # a drift of 0 needs no forgetting: the next ramp's first event sets it anew
+        # (``ramp_gain``: set_step before it is read) or it is +0 already (learnt from +0)
+        if ramp.drift:
+            if p.ramp_takeback:
                 if p.ramp_lag_id:
                     timing.adopt_fitted_lag()
                 target = self._take_back(target)
-            self._ramp.forget()
-            if p.hold_lag_id and not moving:
-                if self._fit_moving:
-                    fit.restart()  # a hold's fit starts where the ramp's ended
-                # u moves linearly within the period (``interpolate``), so its mean is the
-                # mean of its ends: no per-sample sums on a holding set-point (its last end is
-                # the ramp's end, a step later than the ramp's per-sample means take it)
-                fit.add(ebar + y_d, 0.5 * (self._u_first + self.u))
-                timing.adopt_fitted_lag()
-            else:
-                fit.restart()
+            ramp.forget()
+        if p.hold_lag_id and not moving:
+            if self._fit_moving:
+                fit.restart()  # a hold's fit starts where the ramp's ended
+            # u moves linearly within the period (``interpolate``), so its mean is the mean
+            # of its ends: no per-sample sums on a holding set-point (its last end is the
+            # ramp's end, a step later than the ramp's per-sample means take it)
+            fit.add(ebar + y_d, 0.5 * (self._u_first + self.u))
+            timing.adopt_fitted_lag()
+        else:
+            fit.restart()
         self._fit_moving = moving
         return target
 
