@@ -182,14 +182,14 @@ def infer_shift(
     if shape == "triangular":
         # The triangular path, unrolled: identical arithmetic to membership_degrees +
         # defuzzify over the two firing rules, without building tuples (hot path).
-        cn = c0 + (n - 1) * delta
+        m = n - 1
+        cn = c0 + m * delta
         x = c0 if u <= c0 else (cn if u >= cn else u)
         pos = (x - c0) / delta
         # Clamps as conditional expressions, not min()/max(): same values, but each builtin
         # call costs ~0.2 us on CPython, which was most of this function's time.
-        m = n - 1
         i = int(pos)
-        if i > m - 1:
+        if i >= m:
             i = m - 1
         w = pos - i
         w = 1.0 if w > 1.0 else w  # rounding at the last centre
