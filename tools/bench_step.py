@@ -94,10 +94,10 @@ def _loop_s(n: int, *columns: list) -> float:
 
 def timed_run(scn, kernel: bool, steps: int | None = None):
     """rcsmflc run's stepping loop (RoverLoop, as run_rover drives it) on one path, timed
-    alone (``steps``: that many, else to the end); the loop and its process time, s."""
+    alone (``steps``: that many, else to the end); its ``wall_s`` is the process time, s."""
     loop = RoverLoop.build(scn, kernel=kernel)
     loop.wall_s = _timed(lambda: loop.advance(loop.max_steps if steps is None else steps))
-    return loop, loop.hyb
+    return loop
 
 
 def measure(scenario: str, modes: list[str]) -> dict:
@@ -105,11 +105,11 @@ def measure(scenario: str, modes: list[str]) -> dict:
     where named)."""
     scn = laws.load(scenario)
     runs = {m: timed_run(scn, m == "numba") for m in modes}
-    loop, hyb0 = runs["python" if "python" in modes else "numba"]
-    res = loop.finish(scn, hyb0, None)
+    loop = runs["python" if "python" in modes else "numba"]
+    res = loop.finish(scn, loop.hyb, None)
     n = res.summary["steps"]
     step_s = res.summary["wall_time_s"] / n
-    path_step_s = {m: r[0].wall_s / r[0].k for m, r in runs.items()}
+    path_step_s = {m: r.wall_s / r.k for m, r in runs.items()}
     tr = res.trace
     # row k of the trace is the state after step k; the laws at step k saw row k - 1's
     y = [build_plant(scn).reset(scn.seed).y] + tr.y.tolist()[:-1]

@@ -293,14 +293,11 @@ class RCSMFLC(RCCore):
                     fit.add(ybar, ubar)
                 self._fit_moving = True
                 return self._follow(target)
-        # a drift of 0 needs no forgetting: the next ramp's first event sets it anew
-        # (``ramp_gain``: set_step before it is read) or it is +0 already (learnt from +0)
-        if ramp.drift:
-            if p.ramp_takeback:
-                if p.ramp_lag_id:
-                    timing.adopt_fitted_lag()
-                target = self._take_back(target)
-            ramp.forget()
+        if ramp.drift and p.ramp_takeback:
+            if p.ramp_lag_id:
+                timing.adopt_fitted_lag()
+            target = self._take_back(target)
+        ramp.forget()
         if p.hold_lag_id and not moving:
             if self._fit_moving:
                 fit.restart()  # a hold's fit starts where the ramp's ended

@@ -105,6 +105,16 @@ def test_the_fit_recovers_a_first_order_lag():
     assert fit.lag_s(0.04, 10.0) == pytest.approx(1.0, rel=1e-6)
 
 
+def test_the_fit_gives_its_lag_only_beyond_the_length_asked():
+    """``beyond_s``: the 1 s lag (with half a 0.04 s period, 1.02 s) is given where asked for
+    a lag beyond 1.0 s, and is None where asked for one beyond 1.05 s."""
+    fit = LagFit()
+    for y, u in _first_order_means(1.0, 0.04, 60):
+        fit.add(y, u)
+    assert fit.lag_s(0.04, 10.0, beyond_s=1.0) == pytest.approx(1.0, rel=1e-6)
+    assert fit.lag_s(0.04, 10.0, beyond_s=1.05) is None
+
+
 def test_the_fit_is_not_believed_on_too_few_events_or_an_unmoved_input():
     """Fewer than ``LAG_ID_MIN_EVENTS`` rows, or u held still, give no lag."""
     fit = LagFit()
