@@ -326,18 +326,29 @@ def _recording_target(args, scenario_name: str, controller: str):
     return path, viewers
 
 
-def _write(results, path, viewers, names=None) -> str | None:
-    """Write the recording; on Ctrl-C (SIGTERM) while writing, no file and exit 130 (143)."""
+def _writer_ahead(path, viewers, plant: str):
+    """The process that imports Rerun beside the run and writes the file after it
+    (:mod:`rcsmflc.views.writer`), where it helps: a file and no live viewer."""
+    if path is None or viewers.any:
+        return None
+    from .views.writer import Writer
+
+    return Writer.start(("mujoco",) if plant == "rover" else ())  # a rover run's model
+
+
+def _write(results, path, viewers, names=None, writer=None) -> str | None:
+    """Write the recording (by ``writer``'s process, if given and it can); on Ctrl-C
+    (SIGTERM) while writing, no file and exit 130 (143)."""
     if path is None and not viewers.any:
         return None
-    try:  # the import too: it takes 0.35 s, long enough for a Ctrl-C to land in it
+    try:
+        if writer is not None and writer.write(results, path, names):
+            return str(path)
+        # the import too: it takes 0.35 s, long enough for a Ctrl-C to land in it
         from .views import recording  # imports Rerun: only when there is something to write
 
         try:
             recording.write(results, path, viewers, names)
-        except recording.RecordingError as exc:
-            print(f"rcsmflc: error: {exc} (no file written)", file=sys.stderr)
-            raise SystemExit(1) from None
         except recording.LiveError as exc:  # the file, if any, is complete: say where
             print(f"rcsmflc: error: {exc}{_kept(path)}", file=sys.stderr)
             raise SystemExit(1) from None
@@ -345,6 +356,9 @@ def _write(results, path, viewers, names=None) -> str | None:
             print(f"rcsmflc: {stop_name()} while sending to the live viewer{_kept(path)}",
                   file=sys.stderr)
             raise SystemExit(stop_status()) from None
+    except targets.RecordingError as exc:
+        print(f"rcsmflc: error: {exc} (no file written)", file=sys.stderr)
+        raise SystemExit(1) from None
     except KeyboardInterrupt:
         print(f"rcsmflc: {stop_name()} while writing the recording: no file written",
               file=sys.stderr)
@@ -387,17 +401,21 @@ def _completed_wall_s(result) -> float | None:
     return None if result is None or result.error is not None else result.summary["wall_time_s"]
 
 
-def _run_recorded(args, scn, rrd_tag: str, keep_partial: bool, note: str = ""):
+def _run_recorded(args, scn, rrd_tag: str, keep_partial: bool, note: str = "",
+                  ahead: bool = False):
     """Check the recording target (``recordings/<scenario>-[<robot>-]<rrd_tag>.rrd`` by
     default, :func:`_file_tag`), then
-    run ``scn`` with progress; returns ``(result, path, viewers, progress)``, ``result`` None
-    when the run failed (said on stderr, with ``note``).  ``keep_partial``: with a recording,
-    a fault or Ctrl-C returns the samples so far instead of raising."""
+    run ``scn`` with progress; returns ``(result, path, viewers, progress, writer)``,
+    ``result`` None when the run failed (said on stderr, with ``note``; ``writer`` closed
+    then).  ``keep_partial``: with a recording, a fault or Ctrl-C returns the samples so far
+    instead of raising.  ``ahead``: the recording's writer starts before the run
+    (:func:`_writer_ahead`; None where it does not)."""
     from .runs.runner import run
 
     path, viewers = _recording_target(args, scn.name, _file_tag(scn, rrd_tag))
     viewers.prepare()
     recording_wanted = path is not None or viewers.any
+    writer = _writer_ahead(path, viewers, scn.plant) if ahead else None
     progress = _progress(args, f"{scn.name}/{scn.controller_name}")
     result = None
     try:
@@ -408,7 +426,9 @@ def _run_recorded(args, scn, rrd_tag: str, keep_partial: bool, note: str = ""):
     finally:
         if progress is not None:
             progress.done(_completed_wall_s(result))
-    return result, path, viewers, progress
+        if result is None and writer is not None:
+            writer.close()
+    return result, path, viewers, progress, writer
 
 
 # -- run --------------------------------------------------------------------------------------------
@@ -416,13 +436,14 @@ def _run(args) -> int:
     scn = laws.load(args.scenario, args.overrides, args.controller, args.seed,
                          _robot_path(args))
     # with a recording, a fault or Ctrl-C returns the samples so far: they are recorded
-    result, path, viewers, progress = _run_recorded(args, scn, scn.controller_name, True)
+    result, path, viewers, progress, writer = _run_recorded(args, scn, scn.controller_name,
+                                                            True, ahead=True)
     if result is None:
         return 1
     if progress is not None and progress.shown and path is not None:
         # a long run makes a large file: say what the wait is for
         print(f"rcsmflc: writing {path}", file=sys.stderr, flush=True)
-    where = _write([result], path, viewers)
+    where = _write([result], path, viewers, writer=writer)
     result.summary["recording"] = where
     if result.error is not None:
         note = (f"; recording with what ran so far: {where}" if where else "")
@@ -519,8 +540,8 @@ def _extract(args) -> int:
         raise ConfigError(f"--out: the rules file must end in .toml, got {str(out)!r}")
     targets.check_writable(out, lambda problem: ConfigError(f"--out: {problem}"))
     # the rules need the whole run: a fault or Ctrl-C stops the command, nothing written
-    result, path, viewers, _ = _run_recorded(args, scn, f"{scn.controller_name}-rules", False,
-                                             " (no rules file written)")
+    result, path, viewers, _, _ = _run_recorded(args, scn, f"{scn.controller_name}-rules",
+                                                False, " (no rules file written)")
     if result is None:
         return 1
     try:
@@ -703,6 +724,7 @@ def _compare(args) -> int:
     path, viewers = _recording_target(args, scn0.name, _file_tag(scn0, "compare"))
     viewers.prepare()
     recording_wanted = path is not None or viewers.any
+    writer = _writer_ahead(path, viewers, scn0.plant)
     results, done = [], []
     interrupted = False
     for i, (name, scn) in enumerate(zip(names, scns)):
@@ -721,7 +743,9 @@ def _compare(args) -> int:
         if res.interrupted:
             interrupted = True
             break
-    where = _write(results, path, viewers, done) if results else None
+    where = _write(results, path, viewers, done, writer) if results else None
+    if not results and writer is not None:
+        writer.close()
     data = compare_data(scn0, done, results, where)
     if interrupted:
         note = f"; recording with the runs so far: {where}" if where else ""

@@ -140,7 +140,7 @@ from .rerun_columns import (
     log_series_style,
     log_text_events,
 )
-from .targets import APP_ID, Viewers
+from .targets import APP_ID, RecordingError, Viewers
 
 #: rows per simulated second a series or a robot's pose sends at most, by default (the
 #: scenario's ``recording.rate_hz`` when it gives one; 0 = every sample)
@@ -557,10 +557,6 @@ def _log_all(rec: rr.RecordingStream, results: Sequence[RunResult], names: Seque
     log_document(rec, "results/metrics", metrics_markdown([r.summary for r in results]))
     for item in results[0].attachments:
         item.log(rec, results[0].summary["plant"])
-
-
-class RecordingError(RuntimeError):
-    """The recording could not be written (no file was left at the target)."""
 
 
 class LiveInterrupted(KeyboardInterrupt):

@@ -25,6 +25,12 @@ DEFAULT_WEB_PORT = 9090
 DEFAULT_CONNECT_URL = f"rerun+http://127.0.0.1:{DEFAULT_GRPC_PORT}/proxy"
 
 
+class RecordingError(RuntimeError):
+    """The recording could not be written (no file was left at the target).  Raised by
+    :func:`rcsmflc.views.recording.write`; here, so the command catches it from the process
+    that writes beside the run (:mod:`rcsmflc.views.writer`) without importing Rerun."""
+
+
 def default_path(scenario: str, controller: str) -> Path:
     """``recordings/<scenario>-<controller>.rrd`` (relative to the working directory).
 

@@ -1,0 +1,169 @@
+"""A recording written by a second process that imported Rerun while the run stepped.
+
+Importing Rerun takes about 0.35 s (its blueprint and archetype modules), a quarter of
+``rcsmflc run rover-uphill``.  Where the machine has a second core, ``rcsmflc run`` and
+``rcsmflc compare`` start this process (``python -m rcsmflc.views.writer``) before the run:
+it imports :mod:`rcsmflc.views.recording` beside the physics, then waits for the results
+(pickled over its stdin: 8 MB and about 30 ms for rover-uphill) and writes them with
+:func:`rcsmflc.views.recording.write`, the same function the command calls in its own
+process otherwise (one core, a live viewer, ``rcsmflc extract``).  The file is the same: a
+hidden temporary file renamed once complete.
+
+The process runs in its own session, so a Ctrl-C at the terminal reaches only the command,
+which decides what happens: a run stopped by it is still written (the samples so far), a
+Ctrl-C or SIGTERM during the write stops this process with SIGTERM (it removes its
+temporary file) and leaves no file.
+"""
+
+from __future__ import annotations
+
+import importlib
+import os
+import pickle
+import signal
+import subprocess
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+from .targets import RecordingError
+
+#: the folder that holds the ``rcsmflc`` package: the process imports the same package,
+#: wherever the command found it (a checkout on ``sys.path``, an install)
+_ROOT = str(Path(__file__).resolve().parents[2])
+#: exit status of the process where the write raised RecordingError (its text on stdout)
+_REFUSED = 3
+#: seconds a stopped process gets to remove its temporary file before it is killed
+_STOP_WAIT_S = 10.0
+
+
+def _cores() -> int:
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        return os.cpu_count() or 1
+
+
+class Writer:
+    """The second process, started by :meth:`start`; :meth:`write` hands it the results,
+    :meth:`close` tells it there is nothing to write."""
+
+    def __init__(self, proc: subprocess.Popen) -> None:
+        self._proc = proc
+
+    @classmethod
+    def start(cls, preload: Sequence[str] = ()) -> Writer | None:
+        """The process started, or None where it cannot help (one core) or cannot start
+        (the command then writes in its own process).  ``preload``: modules the results
+        will need unpickled, imported beside the run too (``mujoco`` for a rover run's
+        model: 70 ms)."""
+        if _cores() < 2:
+            return None
+        env = dict(os.environ)
+        env["PYTHONPATH"] = os.pathsep.join(p for p in (_ROOT, env.get("PYTHONPATH")) if p)
+        try:
+            proc = subprocess.Popen([sys.executable, "-m", __name__, *preload],
+                                    stdin=subprocess.PIPE,
+                                    stdout=subprocess.PIPE, env=env, start_new_session=True)
+        except OSError:
+            return None
+        return cls(proc)
+
+    def write(self, results: Sequence, path: Path, names: Sequence[str] | None = None) -> bool:
+        """Write ``results`` to ``path`` (``names``: a comparison's) in the process; False
+        where it could not take them (it had ended, they do not pickle): the caller writes
+        them itself then, nothing having been written.
+
+        Raises
+        ------
+        RecordingError
+            The file could not be written (no file left at ``path``).
+        KeyboardInterrupt
+            Passed on once the process is stopped and ``path`` removed.
+        """
+        proc = self._proc
+        try:
+            try:
+                job = pickle.dumps((list(results), path, names), protocol=pickle.HIGHEST_PROTOCOL)
+                proc.stdin.write(job)
+                proc.stdin.close()
+            except (OSError, pickle.PicklingError, TypeError, AttributeError):
+                self.close()
+                return False
+            said = proc.stdout.read()
+            status = proc.wait()
+        except KeyboardInterrupt:
+            self._stop(path)
+            raise
+        if status == _REFUSED:
+            raise RecordingError(said.decode(errors="replace").strip())
+        return status == 0
+
+    def close(self) -> None:
+        """Nothing to write: the process ends (it reads the end of its input)."""
+        proc = self._proc
+        try:
+            proc.stdin.close()
+        except OSError:
+            pass
+        self._wait(proc)
+
+    def _stop(self, path: Path) -> None:
+        """The write interrupted: the process stopped, and a file it completed removed (the
+        command says none was written)."""
+        proc = self._proc
+        if proc.poll() is None:
+            proc.terminate()
+        if self._wait(proc) == 0:
+            try:
+                os.unlink(path)
+            except OSError:
+                pass
+
+    @staticmethod
+    def _wait(proc: subprocess.Popen) -> int:
+        try:
+            return proc.wait(timeout=_STOP_WAIT_S)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            return proc.wait()
+        finally:
+            proc.stdout.close()
+
+
+def _terminated(signum, frame) -> None:
+    raise KeyboardInterrupt  # recording.write removes its temporary file, then passes it on
+
+
+def _serve(preload: Sequence[str]) -> int:
+    """The process: Rerun and ``preload`` imported, one job read from stdin and written."""
+    signal.signal(signal.SIGTERM, _terminated)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the command's to handle (see above)
+    try:
+        from . import recording  # the import this process is for
+
+        for name in preload:
+            importlib.import_module(name)
+    except KeyboardInterrupt:
+        return 1
+    try:
+        results, path, names = pickle.load(sys.stdin.buffer)
+    except (EOFError, pickle.UnpicklingError, KeyboardInterrupt):
+        return 0  # nothing to write: the command closed the pipe, or ended
+    try:
+        recording.write(results, path, None, names)
+    except RecordingError as exc:
+        sys.stdout.write(str(exc))
+        return _REFUSED
+    except KeyboardInterrupt:
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    status = _serve(sys.argv[1:])
+    sys.stdout.flush()
+    sys.stderr.flush()
+    # not the interpreter's shutdown, which the command would wait for: 0.1 s with Rerun
+    # loaded, and nothing is left to it (the file is closed and in place, or removed)
+    os._exit(status)
