@@ -447,7 +447,8 @@ class RoverKernel:
         self.law = hyb.adaptive
         self.h_law = heading.adaptive if heading is not None else None
         self.rate = rate = heading.rate if heading is not None else None
-        self.rec_rows, self.pose_k, self.snap = loop.rec.rows, loop.pose_k, loop.rec.snap
+        self.rec, self.pose_k, self.snap = loop.rec, loop.pose_k, loop.rec.snap
+        self.h_rec = loop.h_rec
         self.h_rows = loop.h_rec.rows if loop.h_rec is not None else None
         self.h_snap = loop.h_rec.snap if loop.h_rec is not None else None
         self.last_events = self.h_last = 0
@@ -563,10 +564,10 @@ class RoverKernel:
                 (heading.r_d, rate._v_f, rsat, rate.f_pd_n, rate.f_rc_n, rate.f_n, h_law.u,
                  h_law._sum, h_law._sq, h_law._e_last, hleft, h_law._du) = v[RD:HWATCH]
                 rate.saturation, h_law._left = int(rsat), int(hleft)
-                self.h_rows.extend(self.hrows[:nh].tolist())
+                self.h_rec.add_block(self.hrows[:nh])
             if n:
                 obs.y, obs.y_true, obs.position_m = v[Y], v[YTRUE], v[X]
-                self.rec_rows.extend(self.rows[:n].tolist())
+                self.rec.add_block(self.rows[:n])
                 npo = int(v[NP])
                 if npo:
                     self.pose_k.extend(self.pk[:npo].tolist())

@@ -110,6 +110,10 @@ class Recorder:
             add((y, y_true, u, ...))
             if ctl.events != last_events:
                 last_events = rec.snap(k)
+
+    A compiled loop (:mod:`rcsmflc.runs.kernel`) hands its rows over as whole arrays
+    (:meth:`add_block`); ``rows`` then holds a ``None`` for each of their rows, so its length
+    is still the number of rows.
     """
 
     INSPECT = ("mode", "delta", "sigma", "universe_lo", "universe_hi", "events", "crossings")
@@ -117,7 +121,8 @@ class Recorder:
 
     def __init__(self, ctl, columns: tuple[str, ...] = ()) -> None:
         self.columns = self.COLUMNS + tuple(columns)
-        self.rows: list[tuple] = []
+        self.rows: list[tuple | None] = []
+        self._blocks: list[tuple[int, np.ndarray]] = []  # (the row it starts at, its rows)
         self._ctl = ctl
         self._snap_k: list[int] = []
         self._snaps: list[tuple] = []
@@ -132,11 +137,29 @@ class Recorder:
                             c.crossings))
         return c.events
 
+    def add_block(self, block: np.ndarray) -> None:
+        """Rows after those so far, as one array (one row per step, :attr:`columns` wide,
+        copied): converting a compiled loop's 4096 rows to tuples cost 1.6 ms, a block's
+        copy 20 us."""
+        self._blocks.append((len(self.rows), block.copy()))
+        self.rows.extend(itertools.repeat(None, len(block)))
+
     def columns_as_arrays(self) -> dict[str, np.ndarray]:
         """The rows so far as one float array per column."""
-        n, w = len(self.rows), len(self.columns)
-        flat = np.fromiter(itertools.chain.from_iterable(self.rows), dtype=float, count=n * w)
-        table = flat.reshape(n, w)
+        rows, n, w = self.rows, len(self.rows), len(self.columns)
+        if not self._blocks:
+            flat = np.fromiter(itertools.chain.from_iterable(rows), dtype=float, count=n * w)
+            table = flat.reshape(n, w)
+        else:
+            table = np.empty((n, w))
+            start = 0
+            for at, block in (*self._blocks, (n, table[:0])):
+                if at > start:  # the tuples between two blocks
+                    table[start:at] = np.fromiter(
+                        itertools.chain.from_iterable(rows[start:at]), dtype=float,
+                        count=(at - start) * w).reshape(-1, w)
+                table[at:at + len(block)] = block
+                start = at + len(block)
         return {name: table[:, j].copy() for j, name in enumerate(self.columns)}
 
     def trace(self, phases, dt_s: float, y_d: np.ndarray, extra=None,
