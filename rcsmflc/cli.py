@@ -328,8 +328,9 @@ def _recording_target(args, scenario_name: str, controller: str):
 
 def _writer_ahead(path, viewers, plant: str):
     """The process that imports Rerun beside the run and writes the file after it
-    (:mod:`rcsmflc.views.writer`), where it helps: a file and no live viewer."""
-    if path is None or viewers.any:
+    (:mod:`rcsmflc.views.writer`), where it helps: a file, no live viewer, and Rerun not
+    imported here already (``main`` called again in one process: the import is paid)."""
+    if path is None or viewers.any or "rerun" in sys.modules:
         return None
     from .views.writer import Writer
 

@@ -4,7 +4,10 @@ same error with no file left, and a process with nothing to write ends."""
 
 from __future__ import annotations
 
+import json
 import os
+import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -19,6 +22,7 @@ from rcsmflc.views import recording
 from rcsmflc.views.targets import RecordingError
 from rcsmflc.views.writer import Writer
 
+REPO = Path(__file__).resolve().parents[2]
 ROVER_SHORT = ["terrain.segments.0.length_m=8", "terrain.segments.1.length_m=8",
                "terrain.segments.2.length_m=8"]
 #: columns that differ between two writes of one run: a row's id and the file's start time
@@ -116,3 +120,25 @@ def test_the_process_imports_the_package_the_command_runs():
     from rcsmflc.views import writer
 
     assert Path(writer._ROOT) / "rcsmflc" == Path(rcsmflc.__file__).resolve().parent
+
+
+@needs_two_cores
+def test_the_command_writes_through_the_process_and_never_imports_rerun(tmp_path):
+    """`rcsmflc run` with a file, in a fresh process: the recording is complete (`rerun rrd
+    verify`, and read back: a row per sample) while the command's own process never imported
+    Rerun, the second process did the write."""
+    code = ("import sys\nfrom rcsmflc.cli import main\n"
+            "rc = main(['run', 'welding-step', '--set', 'phases.0.duration_s=3', "
+            "'--rrd', 'x.rrd', '--json'])\n"
+            "print(rc, sorted(m for m in sys.modules if m.split('.')[0] == 'rerun'))\n")
+    out = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True,
+                         text=True, timeout=120, env={**os.environ, "PYTHONPATH": str(REPO)})
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip().splitlines()[-1] == "0 []"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["x.rrd"]
+    verify = subprocess.run([str(Path(sys.executable).parent / "rerun"), "rrd", "verify",
+                             str(tmp_path / "x.rrd")], capture_output=True, text=True,
+                            timeout=60)
+    assert verify.returncode == 0, verify.stderr
+    steps = json.loads(out.stdout.splitlines()[0])["steps"]
+    assert sum(rb.num_rows for rb in read_rrd(tmp_path / "x.rrd")["output/y_k_per_s"]) == steps
