@@ -2,12 +2,12 @@
 
 Importing Rerun takes about 0.35 s (its blueprint and archetype modules), a quarter of
 ``rcsmflc run rover-uphill``.  Where the machine has a second core, ``rcsmflc run`` and
-``rcsmflc compare`` start this process (``python -m rcsmflc.views.writer``) before the run:
-it imports :mod:`rcsmflc.views.recording` beside the physics, then waits for the results
+``rcsmflc compare`` writing a file start this process (:class:`Writer`) before the run: it
+imports :mod:`rcsmflc.views.recording` beside the physics, then waits for the results
 (pickled over its stdin: 8 MB and about 30 ms for rover-uphill) and writes them with
 :func:`rcsmflc.views.recording.write`, the same function the command calls in its own
-process otherwise (one core, a live viewer, ``rcsmflc extract``).  The file is the same: a
-hidden temporary file renamed once complete.
+process otherwise (one core, a live viewer, ``rcsmflc extract``, Rerun imported already).
+The file is the same: a hidden temporary file renamed once complete.
 
 The process runs in its own session, so a Ctrl-C at the terminal reaches only the command,
 which decides what happens: a run stopped by it is still written (the samples so far), a
@@ -31,6 +31,11 @@ from .targets import RecordingError
 #: the folder that holds the ``rcsmflc`` package: the process imports the same package,
 #: wherever the command found it (a checkout on ``sys.path``, an install)
 _ROOT = str(Path(__file__).resolve().parents[2])
+#: the process's program: that folder first on its path unless it is on it already (an
+#: install's site-packages is, and put first it would shadow the standard library), then
+#: :func:`main` with the modules to preload
+_BOOT = ("import sys\nroot = sys.argv[1]\nif root not in sys.path:\n    sys.path.insert(0, root)\n"
+         "from rcsmflc.views.writer import main\nmain(sys.argv[2:])\n")
 #: exit status of the process where the write raised RecordingError (its text on stdout)
 _REFUSED = 3
 #: seconds a stopped process gets to remove its temporary file before it is killed
@@ -57,14 +62,12 @@ class Writer:
         (the command then writes in its own process).  ``preload``: modules the results
         will need unpickled, imported beside the run too (``mujoco`` for a rover run's
         model: 70 ms)."""
-        if _cores() < 2:
+        if _cores() < 2 or not sys.executable:  # (no interpreter to start: embedded Python)
             return None
-        env = dict(os.environ)
-        env["PYTHONPATH"] = os.pathsep.join(p for p in (_ROOT, env.get("PYTHONPATH")) if p)
         try:
-            proc = subprocess.Popen([sys.executable, "-m", __name__, *preload],
-                                    stdin=subprocess.PIPE,
-                                    stdout=subprocess.PIPE, env=env, start_new_session=True)
+            proc = subprocess.Popen([sys.executable, "-c", _BOOT, _ROOT, *preload],
+                                    stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                                    start_new_session=True)
         except OSError:
             return None
         return cls(proc)
@@ -160,8 +163,9 @@ def _serve(preload: Sequence[str]) -> int:
     return 0
 
 
-if __name__ == "__main__":
-    status = _serve(sys.argv[1:])
+def main(preload: Sequence[str]) -> None:
+    """The process's entry (:data:`_BOOT`): :func:`_serve`, then exit at once."""
+    status = _serve(preload)
     sys.stdout.flush()
     sys.stderr.flush()
     # not the interpreter's shutdown, which the command would wait for: 0.1 s with Rerun
