@@ -142,3 +142,14 @@ def test_the_command_writes_through_the_process_and_never_imports_rerun(tmp_path
     assert verify.returncode == 0, verify.stderr
     steps = json.loads(out.stdout.splitlines()[0])["steps"]
     assert sum(rb.num_rows for rb in read_rrd(tmp_path / "x.rrd")["output/y_k_per_s"]) == steps
+
+
+@needs_two_cores
+def test_a_process_that_died_leaves_the_write_to_the_caller(rover_result, tmp_path):
+    """The process killed before the results are sent (its pipe broken): ``write`` returns
+    False and nothing is written (the command then writes the file itself)."""
+    writer = Writer.start()
+    writer._proc.kill()
+    writer._proc.wait()
+    assert writer.write([rover_result], tmp_path / "x.rrd") is False
+    assert list(tmp_path.iterdir()) == []
