@@ -36,8 +36,10 @@ _ROOT = str(Path(__file__).resolve().parents[2])
 #: :func:`main` with the modules to preload
 _BOOT = ("import sys\nroot = sys.argv[1]\nif root not in sys.path:\n    sys.path.insert(0, root)\n"
          "from rcsmflc.views.writer import main\nmain(sys.argv[2:])\n")
-#: exit status of the process where the write raised RecordingError (its text on stdout)
-_REFUSED = 3
+#: the process's exit statuses: the file complete at its path; stopped (SIGTERM) before
+#: the file was; nothing to write (its input ended); the write raised RecordingError (its
+#: text on stdout)
+_WRITTEN, _STOPPED, _NOTHING, _REFUSED = 0, 1, 2, 3
 #: seconds a stopped process gets to remove its temporary file before it is killed
 _STOP_WAIT_S = 10.0
 
@@ -93,31 +95,28 @@ class Writer:
             except (OSError, pickle.PicklingError, TypeError, AttributeError):
                 self.close()
                 return False
-            said = proc.stdout.read()
-            status = proc.wait()
+            said = proc.stdout.read()  # to its end: the process has ended
+            status = self._wait(proc)
         except KeyboardInterrupt:
             self._stop(path)
             raise
         if status == _REFUSED:
             raise RecordingError(said.decode(errors="replace").strip())
-        return status == 0
+        return status == _WRITTEN
 
     def close(self) -> None:
         """Nothing to write: the process ends (it reads the end of its input)."""
-        proc = self._proc
-        try:
-            proc.stdin.close()
-        except OSError:
-            pass
-        self._wait(proc)
+        self._wait(self._proc)
 
     def _stop(self, path: Path) -> None:
-        """The write interrupted: the process stopped, and a file it completed removed (the
-        command says none was written)."""
+        """The write interrupted: the process stopped (a write it had begun removes its
+        temporary file), and a file it had completed removed, as the command says none was
+        written (only then: an older file at ``path`` is kept otherwise, as by the write in
+        the command's own process)."""
         proc = self._proc
         if proc.poll() is None:
             proc.terminate()
-        if self._wait(proc) == 0:
+        if self._wait(proc) == _WRITTEN:
             try:
                 os.unlink(path)
             except OSError:
@@ -125,6 +124,12 @@ class Writer:
 
     @staticmethod
     def _wait(proc: subprocess.Popen) -> int:
+        """The process's status once it has ended (its input closed first; killed after
+        :data:`_STOP_WAIT_S`), its pipes closed."""
+        try:
+            proc.stdin.close()
+        except OSError:  # a pipe it left unread: nothing more to say to it
+            pass
         try:
             return proc.wait(timeout=_STOP_WAIT_S)
         except subprocess.TimeoutExpired:
@@ -148,19 +153,21 @@ def _serve(preload: Sequence[str]) -> int:
         for name in preload:
             importlib.import_module(name)
     except KeyboardInterrupt:
-        return 1
+        return _STOPPED
     try:
         results, path, names = pickle.load(sys.stdin.buffer)
-    except (EOFError, pickle.UnpicklingError, KeyboardInterrupt):
-        return 0  # nothing to write: the command closed the pipe, or ended
+    except KeyboardInterrupt:
+        return _STOPPED
+    except (EOFError, pickle.UnpicklingError):
+        return _NOTHING  # the command closed the pipe, or ended
     try:
         recording.write(results, path, None, names)
     except RecordingError as exc:
         sys.stdout.write(str(exc))
         return _REFUSED
     except KeyboardInterrupt:
-        return 1
-    return 0
+        return _STOPPED
+    return _WRITTEN
 
 
 def main(preload: Sequence[str]) -> None:

@@ -20,6 +20,7 @@ from rcsmflc.runs import scenario as scenarios
 from rcsmflc.runs.runner import run
 from rcsmflc.views import recording
 from rcsmflc.views.targets import RecordingError
+from rcsmflc.views import writer as writer_mod
 from rcsmflc.views.writer import Writer
 
 REPO = Path(__file__).resolve().parents[2]
@@ -85,12 +86,12 @@ def test_a_write_the_process_cannot_make_is_a_recording_error_and_leaves_no_file
 
 @needs_two_cores
 def test_a_writer_with_nothing_to_write_ends_at_once(tmp_path):
-    """Closed without a job (the run failed), the process ends with status 0 within a few
-    seconds and writes nothing."""
+    """Closed without a job (the run failed), the process ends within a few seconds, saying
+    it had nothing to write, and writes nothing."""
     writer = Writer.start()
     t0 = time.monotonic()
     writer.close()
-    assert writer._proc.returncode == 0
+    assert writer._proc.returncode == writer_mod._NOTHING
     assert time.monotonic() - t0 < 30
     assert list(tmp_path.iterdir()) == []
 
@@ -103,7 +104,7 @@ def test_results_that_do_not_pickle_are_left_to_the_caller(rover_result, tmp_pat
                              attachments=[lambda: None])
     writer = Writer.start()
     assert writer.write([odd], tmp_path / "x.rrd") is False
-    assert writer._proc.returncode == 0
+    assert writer._proc.returncode == writer_mod._NOTHING
     assert list(tmp_path.iterdir()) == []
 
 
@@ -153,3 +154,18 @@ def test_a_process_that_died_leaves_the_write_to_the_caller(rover_result, tmp_pa
     writer._proc.wait()
     assert writer.write([rover_result], tmp_path / "x.rrd") is False
     assert list(tmp_path.iterdir()) == []
+
+
+@needs_two_cores
+def test_a_stop_before_the_results_arrive_keeps_an_older_recording(tmp_path):
+    """Ctrl-C while the results are still being sent (the process stopped as it waits for
+    them): an older recording at the path is left as it was, as the command's own write
+    leaves it (only a write the process completed is removed)."""
+    old = tmp_path / "x.rrd"
+    old.write_bytes(b"an older recording")
+    writer = Writer.start()
+    time.sleep(0.5)  # the process at its imports or waiting for the results
+    writer._stop(old)
+    assert writer._proc.returncode == writer_mod._STOPPED
+    assert old.read_bytes() == b"an older recording"
+    assert [p.name for p in tmp_path.iterdir()] == ["x.rrd"]
