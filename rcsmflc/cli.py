@@ -328,13 +328,16 @@ def _recording_target(args, scenario_name: str, controller: str):
 
 def _writer_ahead(path, viewers, plant: str):
     """The process that imports Rerun beside the run and writes the file after it
-    (:mod:`rcsmflc.views.writer`), where it helps: a file, no live viewer, and Rerun not
-    imported here already (``main`` called again in one process: the import is paid)."""
-    if path is None or viewers.any or "rerun" in sys.modules:
+    (:mod:`rcsmflc.views.writer`), where it pays: a rover run (MuJoCo's imports, the world's
+    build and the physics cover the process's start; a discrete plant's run of tens of ms
+    would wait for it, 0.1 s longer than importing Rerun here), a file, no live viewer, and
+    Rerun not imported here already (``main`` called again in one process: the import is
+    paid)."""
+    if plant != "rover" or path is None or viewers.any or "rerun" in sys.modules:
         return None
     from .views.writer import Writer
 
-    return Writer.start(("mujoco",) if plant == "rover" else ())  # a rover run's model
+    return Writer.start(("mujoco",))  # what unpickling the run's model needs
 
 
 def _write(results, path, viewers, names=None, writer=None) -> str | None:

@@ -2,12 +2,13 @@
 
 Importing Rerun takes about 0.35 s (its blueprint and archetype modules), a quarter of
 ``rcsmflc run rover-uphill``.  Where the machine has a second core, ``rcsmflc run`` and
-``rcsmflc compare`` writing a file start this process (:class:`Writer`) before the run: it
-imports :mod:`rcsmflc.views.recording` beside the physics, then waits for the results
-(pickled over its stdin: 8 MB and about 30 ms for rover-uphill) and writes them with
+``rcsmflc compare`` writing a rover run's file start this process (:class:`Writer`) before
+the run: it imports :mod:`rcsmflc.views.recording` beside the physics, then waits for the
+results (pickled over its stdin: 8 MB and about 30 ms for rover-uphill) and writes them with
 :func:`rcsmflc.views.recording.write`, the same function the command calls in its own
-process otherwise (one core, a live viewer, ``rcsmflc extract``, Rerun imported already).
-The file is the same: a hidden temporary file renamed once complete.
+process otherwise (one core, a live viewer, ``rcsmflc extract``, Rerun imported already, a
+discrete plant's run: tens of ms, shorter than this process's start).  The file is the
+same: a hidden temporary file renamed once complete.
 
 The process runs in its own session, so a Ctrl-C at the terminal reaches only the command,
 which decides what happens: a run stopped by it is still written (the samples so far), a
@@ -140,7 +141,10 @@ class Writer:
 
 
 def _terminated(signum, frame) -> None:
-    raise KeyboardInterrupt  # recording.write removes its temporary file, then passes it on
+    """SIGTERM: the write stops where it is (``recording.write`` removes its temporary file,
+    then passes the KeyboardInterrupt on).  Once: a second cannot land in its handling."""
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    raise KeyboardInterrupt
 
 
 def _serve(preload: Sequence[str]) -> int:
@@ -172,9 +176,15 @@ def _serve(preload: Sequence[str]) -> int:
 
 def main(preload: Sequence[str]) -> None:
     """The process's entry (:data:`_BOOT`): :func:`_serve`, then exit at once."""
-    status = _serve(preload)
-    sys.stdout.flush()
-    sys.stderr.flush()
+    status = _STOPPED
+    try:
+        status = _serve(preload)
+        sys.stdout.flush()
+        sys.stderr.flush()
+    except KeyboardInterrupt:
+        # the stop handled after _serve's own steps (seen: a SIGTERM that arrived as its
+        # input ended ran its handler only at the flush): no traceback, the status kept
+        pass
     # not the interpreter's shutdown, which the command would wait for: 0.1 s with Rerun
     # loaded, and nothing is left to it (the file is closed and in place, or removed)
     os._exit(status)

@@ -124,25 +124,31 @@ def test_the_process_imports_the_package_the_command_runs():
 
 
 @needs_two_cores
-def test_the_command_writes_through_the_process_and_never_imports_rerun(tmp_path):
+@pytest.mark.parametrize("name,sets,rerun_here", [
+    ("rover-uphill", ROVER_SHORT, False),
+    ("welding-step", ["phases.0.duration_s=3"], True)])
+def test_a_rover_command_writes_through_the_process_a_welding_one_itself(
+        tmp_path, name, sets, rerun_here):
     """`rcsmflc run` with a file, in a fresh process: the recording is complete (`rerun rrd
-    verify`, and read back: a row per sample) while the command's own process never imported
-    Rerun, the second process did the write."""
-    code = ("import sys\nfrom rcsmflc.cli import main\n"
-            "rc = main(['run', 'welding-step', '--set', 'phases.0.duration_s=3', "
+    verify`, a row per sample read back).  A rover run's command never imports Rerun (the
+    second process writes); a welding run's, tens of ms long, imports it itself (waiting for
+    the process would take longer)."""
+    code = ("import json, sys\nfrom rcsmflc.cli import main\n"
+            f"rc = main(['run', {name!r}, *{[a for kv in sets for a in ('--set', kv)]!r}, "
             "'--rrd', 'x.rrd', '--json'])\n"
-            "print(rc, sorted(m for m in sys.modules if m.split('.')[0] == 'rerun'))\n")
+            "print(rc, any(m.split('.')[0] == 'rerun' for m in sys.modules))\n")
     out = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True,
                          text=True, timeout=120, env={**os.environ, "PYTHONPATH": str(REPO)})
     assert out.returncode == 0, out.stderr
-    assert out.stdout.strip().splitlines()[-1] == "0 []"
+    assert out.stdout.strip().splitlines()[-1] == f"0 {rerun_here}"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["x.rrd"]
     verify = subprocess.run([str(Path(sys.executable).parent / "rerun"), "rrd", "verify",
                              str(tmp_path / "x.rrd")], capture_output=True, text=True,
                             timeout=60)
     assert verify.returncode == 0, verify.stderr
     steps = json.loads(out.stdout.splitlines()[0])["steps"]
-    assert sum(rb.num_rows for rb in read_rrd(tmp_path / "x.rrd")["output/y_k_per_s"]) == steps
+    series = "speed/v_mps" if name.startswith("rover") else "output/y_k_per_s"
+    assert sum(rb.num_rows for rb in read_rrd(tmp_path / "x.rrd")[series]) == steps
 
 
 @needs_two_cores
@@ -166,6 +172,7 @@ def test_a_stop_before_the_results_arrive_keeps_an_older_recording(tmp_path):
     writer = Writer.start()
     time.sleep(0.5)  # the process at its imports or waiting for the results
     writer._stop(old)
-    assert writer._proc.returncode == writer_mod._STOPPED
+    # stopped, or nothing to write where its input ended before the stop was handled
+    assert writer._proc.returncode in (writer_mod._STOPPED, writer_mod._NOTHING)
     assert old.read_bytes() == b"an older recording"
     assert [p.name for p in tmp_path.iterdir()] == ["x.rrd"]
