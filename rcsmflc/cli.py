@@ -341,9 +341,12 @@ def _writer_ahead(path, viewers, plant: str):
 
 
 def _write(results, path, viewers, names=None, writer=None) -> str | None:
-    """Write the recording (by ``writer``'s process, if given and it can); on Ctrl-C
-    (SIGTERM) while writing, no file and exit 130 (143)."""
-    if path is None and not viewers.any:
+    """Write the recording of ``results`` (by ``writer``'s process, if given and it can;
+    closed where there is nothing to write); on Ctrl-C (SIGTERM) while writing, no file and
+    exit 130 (143)."""
+    if not results or (path is None and not viewers.any):
+        if writer is not None:
+            writer.close()
         return None
     try:
         if writer is not None and writer.write(results, path, names):
@@ -747,9 +750,7 @@ def _compare(args) -> int:
         if res.interrupted:
             interrupted = True
             break
-    where = _write(results, path, viewers, done, writer) if results else None
-    if not results and writer is not None:
-        writer.close()
+    where = _write(results, path, viewers, done, writer)
     data = compare_data(scn0, done, results, where)
     if interrupted:
         note = f"; recording with the runs so far: {where}" if where else ""

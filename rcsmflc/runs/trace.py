@@ -147,19 +147,15 @@ class Recorder:
     def columns_as_arrays(self) -> dict[str, np.ndarray]:
         """The rows so far as one float array per column."""
         rows, n, w = self.rows, len(self.rows), len(self.columns)
-        if not self._blocks:
-            flat = np.fromiter(itertools.chain.from_iterable(rows), dtype=float, count=n * w)
-            table = flat.reshape(n, w)
-        else:
-            table = np.empty((n, w))
-            start = 0
-            for at, block in (*self._blocks, (n, table[:0])):
-                if at > start:  # the tuples between two blocks
-                    table[start:at] = np.fromiter(
-                        itertools.chain.from_iterable(rows[start:at]), dtype=float,
-                        count=(at - start) * w).reshape(-1, w)
-                table[at:at + len(block)] = block
-                start = at + len(block)
+        table = np.empty((n, w))
+        start = 0
+        for at, block in (*self._blocks, (n, table[:0])):  # the last: the tuples after them
+            if at > start:  # the tuples before this block
+                table[start:at] = np.fromiter(
+                    itertools.chain.from_iterable(itertools.islice(rows, start, at)),
+                    dtype=float, count=(at - start) * w).reshape(-1, w)
+            table[at:at + len(block)] = block
+            start = at + len(block)
         return {name: table[:, j].copy() for j, name in enumerate(self.columns)}
 
     def trace(self, phases, dt_s: float, y_d: np.ndarray, extra=None,

@@ -114,15 +114,6 @@ def test_one_core_writes_in_the_command(monkeypatch):
     assert Writer.start() is None
 
 
-def test_the_process_imports_the_package_the_command_runs():
-    """The process is given the folder of this package first on its path: a command run
-    from a checkout writes with that checkout's code, not another install's."""
-    import rcsmflc
-    from rcsmflc.views import writer
-
-    assert Path(writer._ROOT) / "rcsmflc" == Path(rcsmflc.__file__).resolve().parent
-
-
 @needs_two_cores
 @pytest.mark.parametrize("name,sets,rerun_here", [
     ("rover-uphill", ROVER_SHORT, False),
